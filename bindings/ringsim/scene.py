@@ -1,0 +1,128 @@
+"""Scenes in physical units: what one simulation simulates.
+
+A :class:`Scene` is plain data (nested dataclasses, SI units, distance from the planet in km).
+Every effect is switched on or off in the scene; the core compiles a simulation that contains
+only the effects that are on. Validation happens in the core before any work: a bad value raises
+``ValueError`` naming the parameter, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+import typing
+from dataclasses import dataclass, field
+from typing import Any
+
+from . import _core
+
+
+@dataclass
+class Sizes:
+    """Particle radii: identical, or a power law dN/dr ∝ r^-q on [r_min, r_max] (eq. 22)."""
+
+    law: str = "identical"  # "identical" | "power_law"
+    radius: float = 1.0  # m, identical particles
+    r_min: float = 0.5  # m
+    r_max: float = 5.0  # m
+    q: float = 3.0  # 1
+
+
+@dataclass
+class Gravity:
+    """Self-gravity by direct summation within r_grav, refreshed every dt_orbits (eqs. 10, 11, 21)."""
+
+    enabled: bool = True
+    r_grav: float = 30.0  # m
+    dt_orbits: float = 0.001  # ΔT in orbital periods
+    expansion: str = "linear"  # "constant" | "linear"
+
+
+@dataclass
+class Impacts:
+    """Spring-dashpot impacts (eqs. 14-15, 19): stiffness ω0/Ω and the restitution law."""
+
+    omega0_over_omega: float = 400.0  # 1
+    restitution: str = "bridges"  # "constant" | "bridges"
+    eps_n: float = 0.5  # 1, constant law
+    v_c: float = 7.7e-5  # m s^-1 (0.0077 cm/s), Bridges law
+    exponent: float = -0.234  # 1, Bridges law
+    floor: float = 0.25  # 1, Bridges law
+
+
+@dataclass
+class Friction:
+    """Surface friction F_t = -k_f F_n with particle spins (eqs. 16-18); spins only when enabled."""
+
+    enabled: bool = False
+    k_f: float = 0.0  # 1
+
+
+@dataclass
+class Scene:
+    """One local shearing-box simulation. Defaults are the paper's standard case."""
+
+    a_km: float = 130_000.0  # km, distance from the planet
+    n_particles: int = 500
+    density: float = 900.0  # kg m^-3, internal density of the particles
+    tau: float = 0.25  # dynamical optical depth Σπr²/L²; fixes the box side L
+    seed: int = 0
+    c_init: float | None = None  # m s^-1, initial velocity dispersion per axis; None: 2 r_max Ω
+    planet_gm: float = _core.SATURN_GM  # m^3 s^-2
+    frame: str = "hill"  # "hill" (Hill's equations 7-9) | "inertial" (free space, plain periodic box)
+    steps_per_impact: float = 50.0  # RK4 steps per impact duration π/ω0
+    sizes: Sizes = field(default_factory=Sizes)
+    gravity: Gravity = field(default_factory=Gravity)
+    impacts: Impacts = field(default_factory=Impacts)
+    friction: Friction = field(default_factory=Friction)
+
+    @classmethod
+    def standard(cls, **overrides: Any) -> Scene:
+        """The paper's standard case (N = 500, r = 1 m, τ = 0.25, Bridges ε_n, k_f = 0, ΔT = 0.001,
+        ω0/Ω = 400, linear gravity expansion, R_grav = 30 m), with top-level overrides."""
+        return cls(**overrides)
+
+    def to_core(self) -> _core.SceneConfig:
+        """The core's record of this scene; wrong types raise ValueError naming the parameter."""
+        config = _core.SceneConfig()
+        _fill(config, self, "")
+        return config
+
+    @property
+    def derived(self) -> dict[str, float]:
+        """Ω (s^-1), period (s), L (m), Sigma (kg m^-2), r_p, r_p_extreme, lambda_cr (m), L_over_lambda_cr,
+        v_esc (m s^-1), D_clump (m), omega0 (s^-1), impact_duration (s), dt (s), steps_per_gravity,
+        steps_per_orbit, c_init (m s^-1). Validates the scene."""
+        return dict(_core.derive(self.to_core()))
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def _accepts(kind: Any, value: Any) -> bool:
+    if typing.get_origin(kind) in (typing.Union, types.UnionType):
+        return any(_accepts(k, value) for k in typing.get_args(kind))
+    if kind is type(None):
+        return value is None
+    if kind is bool:
+        return isinstance(value, bool)
+    if kind is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    if kind is float:
+        return isinstance(value, int | float) and not isinstance(value, bool)
+    return isinstance(value, kind)
+
+
+def _fill(target: Any, source: Any, prefix: str) -> None:
+    hints = typing.get_type_hints(type(source))
+    for f in dataclasses.fields(source):
+        name, value = prefix + f.name, getattr(source, f.name)
+        if dataclasses.is_dataclass(value):
+            _fill(getattr(target, f.name), value, name + ".")
+            continue
+        if not _accepts(hints[f.name], value):
+            raise ValueError(f"scene parameter '{name}' = {value!r} is not allowed: must be of type {hints[f.name]}")
+        try:
+            setattr(target, f.name, float(value) if hints[f.name] is float else value)
+        except (TypeError, OverflowError) as err:
+            raise ValueError(f"scene parameter '{name}' = {value!r} is not allowed: {err}") from err

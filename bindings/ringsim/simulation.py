@@ -1,0 +1,120 @@
+"""One simulation of one scene, advanced in paper mode (RK4 at a fixed step, gravity every ΔT)."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _core
+from .scene import Scene
+
+FloatArray = npt.NDArray[np.float64]
+
+
+class Simulation:
+    """Simulates a :class:`Scene`. Particles are drawn from the scene's seed unless given.
+
+    State arrays are read-only NumPy views of the core's memory, in SI units and the rotating frame
+    (x radial, y along the orbit, z vertical): ``positions`` (m), ``velocities`` (m/s), ``spins``
+    (rad/s, inertial spin in rotating axes), ``radii`` (m), ``masses`` (kg).
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        *,
+        positions: npt.ArrayLike | None = None,
+        velocities: npt.ArrayLike | None = None,
+        radii: npt.ArrayLike | None = None,
+        spins: npt.ArrayLike | None = None,
+    ) -> None:
+        self.scene = scene
+        given = [None if a is None else np.asarray(a, dtype=np.float64) for a in (positions, velocities, radii, spins)]
+        self._sim = _core.Simulation(scene.to_core(), *given)
+
+    def run(self, orbits: float) -> None:
+        """Advances by `orbits` orbital periods (rounded to whole steps)."""
+        if not np.isfinite(orbits) or orbits < 0:
+            raise ValueError(f"orbits = {orbits!r} is not allowed: must be a finite number >= 0")
+        self._sim.advance(int(round(orbits * self.derived["period"] / self.derived["dt"])))
+
+    def advance(self, steps: int) -> None:
+        """Advances by a number of RK4 steps."""
+        self._sim.advance(steps)
+
+    @staticmethod
+    def _view(a: FloatArray) -> FloatArray:
+        a.flags.writeable = False
+        return a
+
+    @property
+    def positions(self) -> FloatArray:
+        return self._view(self._sim.positions)
+
+    @property
+    def velocities(self) -> FloatArray:
+        return self._view(self._sim.velocities)
+
+    @property
+    def spins(self) -> FloatArray:
+        return self._view(self._sim.spins)
+
+    @property
+    def radii(self) -> FloatArray:
+        return self._view(self._sim.radii)
+
+    @property
+    def masses(self) -> FloatArray:
+        return self._view(self._sim.masses)
+
+    @property
+    def time(self) -> float:
+        """Simulated time, s."""
+        return float(self._sim.time)
+
+    @property
+    def orbits(self) -> float:
+        """Simulated time in orbital periods."""
+        return self.time / self.derived["period"]
+
+    @property
+    def step(self) -> int:
+        return int(self._sim.step)
+
+    @property
+    def counters(self) -> dict[str, float]:
+        """Work counters: steps, impacts (contact onsets), contact and gravity pair evaluations,
+        gravity refreshes, neighbour-list rebuilds, max_overlap (ξ/(r_i + r_j)), wall_seconds."""
+        return dict(self._sim.counters)
+
+    @property
+    def derived(self) -> dict[str, float]:
+        """Derived quantities of the simulated particles (see :attr:`Scene.derived`)."""
+        return dict(self._sim.derived)
+
+    def energy(self) -> float:
+        """Energy integral (A.1), J (conserved without impacts and boundary crossings)."""
+        return float(self._sim.energy())
+
+    def set_state(
+        self, positions: npt.ArrayLike, velocities: npt.ArrayLike, spins: npt.ArrayLike | None = None
+    ) -> None:
+        """Replaces the state at the current time (N×3, SI); particles outside the box are replaced by
+        their images, contact history restarts and gravity is refreshed at the next step."""
+        self._sim.set_state(
+            np.asarray(positions, dtype=np.float64),
+            np.asarray(velocities, dtype=np.float64),
+            None if spins is None else np.asarray(spins, dtype=np.float64),
+        )
+
+    def probe_acceleration(
+        self, *, frame: bool = True, gravity: bool = True, contacts: bool = True
+    ) -> tuple[FloatArray, FloatArray]:
+        """(acceleration m/s², spin derivative rad/s²) at the current state, from the chosen terms."""
+        acc, dspin = self._sim.probe_acceleration(frame, gravity, contacts)
+        return acc, dspin
+
+    def gravity_field(self) -> tuple[FloatArray, FloatArray]:
+        """(acceleration m/s², jerk m/s³) of self-gravity at the current state."""
+        acc, jerk = self._sim.gravity_field()
+        return acc, jerk

@@ -1,0 +1,9 @@
+#include "bindings.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "ringsim core: local shearing-box N-body simulation of planetary rings (C++, SI units).";
+  m.attr("__version__") = RINGSIM_VERSION;
+  ringsim::bindings::export_physics(m);
+  ringsim::bindings::export_scene(m);
+  ringsim::bindings::export_simulation(m);
+}

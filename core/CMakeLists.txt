@@ -1,0 +1,23 @@
+# The ringsim core: a static library with no Python in it.
+add_library(ringsim_core STATIC
+  gravity.cpp
+  initial_conditions.cpp
+  neighbours.cpp
+  restitution.cpp
+  scene.cpp
+  simulation.cpp)
+target_include_directories(ringsim_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_features(ringsim_core PUBLIC cxx_std_17)
+target_link_libraries(ringsim_core PUBLIC Eigen3::Eigen)
+set_target_properties(ringsim_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# -fopenmp-simd honours `#pragma omp simd` (the gravity pair loop) without the OpenMP runtime;
+# no errno and no trapping maths let the branch-free pair loop run as vector blends (2.6× faster
+# for gravity here). Nothing in the core reads errno or floating-point exception flags.
+target_compile_options(ringsim_core PRIVATE
+  $<$<CXX_COMPILER_ID:GNU,Clang,AppleClang>:-fopenmp-simd -fno-math-errno -fno-trapping-math -Wall -Wextra>)
+# Off by default so that a build runs on any x86-64 node of a cluster; on gives AVX2/AVX-512
+# (gravity another ~2.5× faster) and results that differ in the last bits from a portable build.
+option(RINGSIM_NATIVE "Compile the core for this machine's CPU (-march=native)" OFF)
+if(RINGSIM_NATIVE)
+  target_compile_options(ringsim_core PRIVATE -march=native)
+endif()

@@ -1,0 +1,126 @@
+#pragma once
+// Impact forces by the force method (eqs. 12-18) over the neighbour list.
+//
+// Normal force per unit reduced mass: F_n/M = ω0² ξ + 2γ ξ̇, clipped at zero (no attraction).
+// Contact history across an RK4 step: the state at the start of a step (or of a piece of it, see
+// Engine::step) is the committed one. There a pair that overlaps becomes `active` (one impact
+// counted) and keeps the γ fixed at its onset; a pair that no longer overlaps ends its contact.
+// In stages 2-4 a pair met overlapping for the first time fixes γ from that stage's normal speed
+// (`pending`), so all stages, and the commit at the next piece, use the same γ.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "box.hpp"
+#include "friction.hpp"
+#include "neighbours.hpp"
+#include "state.hpp"
+
+namespace ringsim {
+
+// commit: the state at a piece start; trial: RK4 stages 2-4; pre_onset: stages of a piece that
+// ends at a located touch, where contacts not yet begun exert no force; probe: evaluate only.
+enum class Stage { commit, trial, pre_onset, probe };
+
+struct ContactWork {
+  std::int64_t pair_evaluations = 0;
+  std::int64_t onsets = 0;
+  double max_overlap = 0.0;                         // ξ/(r_i + r_j)
+  std::vector<std::size_t>* new_pending = nullptr;  // receives pairs that become pending
+};
+
+// Time s ∈ (0, h] at which two spheres on R(s) = R0 + V0 s + A0 s²/2 first touch (|R| = reach),
+// or +inf when they do not within h. Bracketed on eight sub-intervals, then bisected.
+inline double first_touch(const Vec3& r0, const Vec3& v0, const Vec3& a0, double reach, double h) {
+  auto gap = [&](double s) { return (r0 + s * v0 + (0.5 * s * s) * a0).squaredNorm() - reach * reach; };
+  constexpr int samples = 8;
+  double lo = 0.0;
+  for (int k = 1; k <= samples; ++k) {
+    double hi = h * k / samples;
+    if (gap(hi) > 0.0) {
+      lo = hi;
+      continue;
+    }
+    for (int it = 0; it < 60; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (gap(mid) > 0.0 ? lo : hi) = mid;
+    }
+    return hi;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+template <class Restitution, class Friction>
+void add_contact_forces(NeighbourList& list, const ParticleState& st, const Vec3Array& pos, const Vec3Array& vel,
+                        const Vec3Array& spin, const ShearingBox& box, double s, double frame_spin, double omega0_sq,
+                        const Restitution& restitution, const Friction& friction, Stage stage, Vec3Array& acc,
+                        Vec3Array& dspin, ContactWork& work) {
+  work.pair_evaluations += static_cast<std::int64_t>(list.pairs.size());
+  for (std::size_t k = 0; k < list.pairs.size(); ++k) {
+    auto& p = list.pairs[k];
+    const auto i = p.i, j = p.j;
+    double dx = pos(i, 0) - pos(j, 0), dy = pos(i, 1) - pos(j, 1), dvy = vel(i, 1) - vel(j, 1);
+    const double dz = pos(i, 2) - pos(j, 2);
+    box.nearest(s, dx, dy, dvy);
+    const double reach = st.radius(i) + st.radius(j);
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    if (d2 >= reach * reach) {
+      if (stage == Stage::commit) p.active = p.pending = false;
+      continue;
+    }
+    const double d = std::sqrt(d2);
+    const double xi = reach - d;
+    const Vec3 c(dx / d, dy / d, dz / d);  // from j to i
+    const Vec3 v(vel(i, 0) - vel(j, 0), dvy, vel(i, 2) - vel(j, 2));
+    const double vn = v.dot(c);  // = −ξ̇
+    double gamma = p.gamma;
+    if (stage == Stage::commit) {
+      if (!p.active) {
+        if (!p.pending) p.gamma = restitution.gamma_at_onset(-vn);
+        p.active = true;
+        ++work.onsets;
+      }
+      p.pending = false;
+      gamma = p.gamma;
+      work.max_overlap = std::max(work.max_overlap, xi / reach);
+    } else if (!p.active && !p.pending) {
+      if (stage == Stage::pre_onset) continue;
+      gamma = restitution.gamma_at_onset(-vn);
+      if (stage == Stage::trial) {
+        p.gamma = gamma;
+        p.pending = true;
+        if (work.new_pending) work.new_pending->push_back(k);
+      }
+    }
+    const double fn_per_mass = omega0_sq * xi - 2.0 * gamma * vn;
+    if (fn_per_mass <= 0.0) continue;
+    const double mi = st.mass(i), mj = st.mass(j);
+    const double reduced = mi * mj / (mi + mj);
+    const double fn = reduced * fn_per_mass;  // N
+    acc.row(i) += (fn / mi) * c;
+    acc.row(j) -= (fn / mj) * c;
+    if constexpr (Friction::spins) {
+      // eq. (17): sliding velocity at the contact point, spins taken relative to the frame.
+      Vec3 wi = spin.row(i).transpose(), wj = spin.row(j).transpose();
+      wi.z() -= frame_spin;
+      wj.z() -= frame_spin;
+      const Vec3 v_coll = v - (st.radius(i) * wi + st.radius(j) * wj).cross(c);
+      const Vec3 v_t = v_coll - v_coll.dot(c) * c;
+      const double slide = v_t.norm();
+      if (slide > 0.0) {
+        const double f = friction.force(fn, reduced, slide);
+        const Vec3 ct = v_t / slide;
+        acc.row(i) -= (f / mi) * ct;
+        acc.row(j) += (f / mj) * ct;
+        // eq. (18): torques of −f c_t at −r_i c on i and of +f c_t at +r_j c on j, I = 2/5 m r².
+        const Vec3 axis = c.cross(ct);
+        dspin.row(i) += (2.5 * f / (mi * st.radius(i))) * axis;
+        dspin.row(j) += (2.5 * f / (mj * st.radius(j))) * axis;
+      }
+    }
+  }
+}
+
+}  // namespace ringsim

@@ -1,0 +1,20 @@
+#pragma once
+// Work counters of one simulation (what accuracy costs).
+
+#include <cstdint>
+
+namespace ringsim {
+
+struct Counters {
+  std::int64_t steps = 0;
+  std::int64_t impacts = 0;                    // contact onsets
+  std::int64_t contact_pair_evaluations = 0;   // neighbour-list pairs examined, all RK4 stages
+  std::int64_t gravity_pair_evaluations = 0;   // pairs examined by the gravity sum
+  std::int64_t gravity_refreshes = 0;
+  std::int64_t neighbour_rebuilds = 0;
+  std::int64_t onset_splits = 0;               // steps split at a contact onset
+  double max_overlap = 0.0;                    // max ξ/(r_i + r_j) seen at step boundaries, 1
+  double wall_seconds = 0.0;                   // s, inside advance()
+};
+
+}  // namespace ringsim

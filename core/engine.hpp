@@ -1,0 +1,292 @@
+#pragma once
+// The engine: RK4 at a fixed step over Hill's equations, impacts and (policy) self-gravity.
+// Paper mode of Karjalainen & Salo (2004): every particle every step, gravity refreshed every ΔT.
+//
+// Policies (chosen once per scene by make_simulation):
+//   Frame       HillFrame | InertialFrame      external field, shear of the box
+//   Gravity     NoGravity | DirectGravity      self-gravity, O(N²) per refresh
+//   Restitution ConstantRestitution | BridgesRestitution
+//   Friction    NoFriction | CoulombFriction   spins integrated only with friction
+// A policy that is off compiles to nothing in the step.
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <vector>
+#include <stdexcept>
+#include <string>
+
+#include "box.hpp"
+#include "contacts.hpp"
+#include "frame.hpp"
+#include "gravity.hpp"
+#include "simulation.hpp"
+#include "units.hpp"
+
+namespace ringsim {
+
+struct NoGravity {
+  static constexpr bool enabled = false;
+};
+
+struct DirectGravity {
+  static constexpr bool enabled = true;
+  double r_grav;   // m
+  bool linear;     // expansion F + Ḟ (t − t0), else constant F
+  double t0 = 0;   // s, time of the last refresh
+  Vec3Array acc0;  // m s^-2 at t0
+  Vec3Array jerk;  // m s^-3 at t0
+  GravityScratch scratch;
+};
+
+template <class Frame, class Gravity, class Restitution, class Friction>
+class Engine final : public Simulation {
+ public:
+  Engine(Setup setup, ParticleState state, Frame frame, Gravity gravity, Restitution restitution, Friction friction)
+      : setup_(std::move(setup)),
+        box_(setup_.derived.L, frame.shear_rate() * setup_.derived.L),
+        st_(std::move(state)),
+        frame_(frame),
+        gravity_(std::move(gravity)),
+        restitution_(restitution),
+        friction_(friction) {
+    const auto n = st_.size();
+    for (auto* a : {&ps_, &vs_, &ws_, &acc1_, &acc_, &dw_, &sum_v_, &sum_a_, &sum_w_}) a->setZero(n, 3);
+    neighbours_.skin = 0.5 * st_.radius.mean();
+    neighbours_.reach_max = 2.0 * st_.radius.maxCoeff() + neighbours_.skin;
+    omega0_sq_ = setup_.omega0 * setup_.omega0;
+  }
+
+  void advance(std::int64_t steps) override {
+    const auto start = std::chrono::steady_clock::now();
+    for (std::int64_t k = 0; k < steps; ++k) {
+      step();
+      if (step_ % finite_check_interval == 0 || k + 1 == steps) check_finite();
+    }
+    counters_.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+
+  const ParticleState& state() const override { return st_; }
+  const Setup& setup() const override { return setup_; }
+  const Counters& counters() const override { return counters_; }
+  std::int64_t step_index() const override { return step_; }
+
+  double energy() const override {
+    const double o2 = Frame::rotating ? setup_.omega * setup_.omega : 0.0;
+    double e = 0.0;
+    for (Eigen::Index i = 0; i < st_.size(); ++i) {
+      const double x = st_.pos(i, 0), z = st_.pos(i, 2);
+      e += st_.mass(i) * (0.5 * st_.vel.row(i).squaredNorm() - 1.5 * o2 * x * x + 0.5 * o2 * z * z);
+    }
+    if constexpr (Gravity::enabled) e += gravity_potential(st_, box_, time(), gravity_.r_grav);
+    return e;
+  }
+
+  void probe_acceleration(ForceTerms terms, Vec3Array& acc, Vec3Array& dspin) override {
+    ensure_neighbours();
+    acc.setZero(st_.size(), 3);
+    dspin.setZero(st_.size(), 3);
+    if (terms.frame) {
+      frame_.add_acceleration(st_.pos, st_.vel, acc);
+      if constexpr (Friction::spins) frame_.add_spin_rotation(st_.spin, dspin);
+    }
+    if (terms.gravity) {
+      Vec3Array g, j;
+      gravity_field(g, j);
+      acc += g;
+    }
+    if (terms.contacts) {
+      ContactWork work;
+      add_contact_forces(neighbours_, st_, st_.pos, st_.vel, st_.spin, box_, box_.offset(time()), frame_.frame_spin(),
+                         omega0_sq_, restitution_, friction_, Stage::probe, acc, dspin, work);
+    }
+  }
+
+  void set_state(const Vec3Array& pos, const Vec3Array& vel, const Vec3Array& spin) override {
+    st_.pos = pos;
+    st_.vel = vel;
+    st_.spin = spin;
+    box_.wrap(st_, time());
+    neighbours_.pairs.clear();
+    neighbours_.valid = false;
+    gravity_stale_ = true;
+  }
+
+  void gravity_field(Vec3Array& acc, Vec3Array& jerk) override {
+    acc.setZero(st_.size(), 3);
+    jerk.setZero(st_.size(), 3);
+    if constexpr (Gravity::enabled) direct_gravity(st_, box_, time(), gravity_.r_grav, true, gravity_.scratch, acc, jerk);
+  }
+
+ private:
+  static constexpr std::int64_t finite_check_interval = 256;
+  static constexpr int max_onset_splits = 4;    // per step; later onsets in it are taken as they come
+  static constexpr double onset_margin = 1e-7;  // dt: a first piece ends this far past the touch
+  static constexpr double onset_accept = 1e-6;  // dt: a touch this close to a piece start needs no split
+
+  void ensure_neighbours() {
+    if (!neighbours_.valid) {
+      neighbours_.rebuild(st_, box_, time());
+      ++counters_.neighbour_rebuilds;
+    }
+  }
+
+  void refresh_gravity(double t) {
+    if constexpr (Gravity::enabled) {
+      counters_.gravity_pair_evaluations +=
+          direct_gravity(st_, box_, t, gravity_.r_grav, gravity_.linear, gravity_.scratch, gravity_.acc0, gravity_.jerk);
+      gravity_.t0 = t;
+      gravity_stale_ = false;
+      ++counters_.gravity_refreshes;
+    }
+  }
+
+  // Right-hand side at (p, v, w, t): acceleration into acc, spin derivative into dw_.
+  void evaluate(const Vec3Array& p, const Vec3Array& v, const Vec3Array& w, double t, Stage stage, Vec3Array& acc) {
+    acc.setZero();
+    frame_.add_acceleration(p, v, acc);
+    if constexpr (Gravity::enabled) {
+      acc += gravity_.acc0;
+      if (gravity_.linear) acc += (t - gravity_.t0) * gravity_.jerk;
+    }
+    if constexpr (Friction::spins) {
+      dw_.setZero();
+      frame_.add_spin_rotation(w, dw_);
+    }
+    ContactWork work;
+    work.new_pending = &new_pending_;
+    add_contact_forces(neighbours_, st_, p, v, w, box_, box_.offset(t), frame_.frame_spin(), omega0_sq_, restitution_,
+                       friction_, stage, acc, dw_, work);
+    counters_.contact_pair_evaluations += work.pair_evaluations;
+    counters_.impacts += work.onsets;
+    if (work.max_overlap > counters_.max_overlap) counters_.max_overlap = work.max_overlap;
+  }
+
+  // One step of dt. A contact that starts inside a step turns its damping force on at once
+  // (βξ̇ jumps from 0 to 2γMv_n), and RK4 across that jump misses up to ~15 % of ε_n at 50 steps
+  // per impact. So a step is split at the earliest touch found in its trial stages: a first
+  // piece ends just past the touch with the new contact still without force, and the rest of the
+  // step starts with the contact committed at ξ ≈ 0, its force resolved by every stage.
+  void step() {
+    const double h = setup_.dt;
+    double t = time();
+    if constexpr (Gravity::enabled)
+      if (gravity_stale_ || step_ % setup_.steps_per_gravity == 0) refresh_gravity(t);
+    ensure_neighbours();
+    double left = h;
+    for (int split = 0;; ++split) {
+      const double onset = rk4(t, left, Stage::trial, split < max_onset_splits);
+      if (!(onset < left)) break;
+      const double piece = std::min(onset + onset_margin * h, left);
+      rk4(t, piece, Stage::pre_onset, false);
+      t += piece;
+      left -= piece;
+      ++counters_.onset_splits;
+      if (left <= 0.0) break;
+    }
+    ++step_;
+    ++counters_.steps;
+    box_.wrap(st_, time());
+    neighbours_.advance(st_, frame_.shear_rate(), h, time());
+  }
+
+  // RK4 over [t, t + h] with `stage` for stages 2-4. With `locate`, a contact first met in the
+  // trial stages makes it return the time (from t) of the earliest such touch and leave the state
+  // as it was; otherwise the state is advanced and it returns +inf.
+  double rk4(double t, double h, Stage stage, bool locate) {
+    new_pending_.clear();
+    evaluate(st_.pos, st_.vel, st_.spin, t, Stage::commit, acc1_);
+    sum_v_ = st_.vel;
+    sum_a_ = acc1_;
+    ps_ = st_.pos + (0.5 * h) * st_.vel;
+    vs_ = st_.vel + (0.5 * h) * acc1_;
+    if constexpr (Friction::spins) {
+      sum_w_ = dw_;
+      ws_ = st_.spin + (0.5 * h) * dw_;
+    }
+
+    evaluate(ps_, vs_, ws_, t + 0.5 * h, stage, acc_);
+    sum_v_ += 2.0 * vs_;
+    sum_a_ += 2.0 * acc_;
+    ps_ = st_.pos + (0.5 * h) * vs_;
+    vs_ = st_.vel + (0.5 * h) * acc_;
+    if constexpr (Friction::spins) {
+      sum_w_ += 2.0 * dw_;
+      ws_ = st_.spin + (0.5 * h) * dw_;
+    }
+
+    evaluate(ps_, vs_, ws_, t + 0.5 * h, stage, acc_);
+    sum_v_ += 2.0 * vs_;
+    sum_a_ += 2.0 * acc_;
+    ps_ = st_.pos + h * vs_;
+    vs_ = st_.vel + h * acc_;
+    if constexpr (Friction::spins) {
+      sum_w_ += 2.0 * dw_;
+      ws_ = st_.spin + h * dw_;
+    }
+
+    evaluate(ps_, vs_, ws_, t + h, stage, acc_);
+    if (locate && !new_pending_.empty()) {
+      const double onset = earliest_onset(t, h);
+      if (onset < h) {
+        for (auto k : new_pending_) neighbours_.pairs[k].pending = false;
+        return onset;
+      }
+    }
+    sum_v_ += vs_;
+    sum_a_ += acc_;
+    st_.pos += (h / 6.0) * sum_v_;
+    st_.vel += (h / 6.0) * sum_a_;
+    if constexpr (Friction::spins) {
+      sum_w_ += dw_;
+      st_.spin += (h / 6.0) * sum_w_;
+    }
+    return std::numeric_limits<double>::infinity();
+  }
+
+  // Earliest first touch among the newly met pairs, from their motion at t to second order
+  // (R0 + V0 s + A0 s²/2, A0 without their own contact force); +inf if none lies past the
+  // first onset_accept·dt of the piece (a touch that close to its start costs nothing to take).
+  double earliest_onset(double t, double h) const {
+    const double sh = box_.offset(t);
+    double earliest = std::numeric_limits<double>::infinity();
+    for (auto k : new_pending_) {
+      const auto& p = neighbours_.pairs[k];
+      double dx = st_.pos(p.i, 0) - st_.pos(p.j, 0), dy = st_.pos(p.i, 1) - st_.pos(p.j, 1);
+      double dvy = st_.vel(p.i, 1) - st_.vel(p.j, 1);
+      box_.nearest(sh, dx, dy, dvy);
+      const Vec3 r0(dx, dy, st_.pos(p.i, 2) - st_.pos(p.j, 2));
+      const Vec3 v0(st_.vel(p.i, 0) - st_.vel(p.j, 0), dvy, st_.vel(p.i, 2) - st_.vel(p.j, 2));
+      const Vec3 a0 = (acc1_.row(p.i) - acc1_.row(p.j)).transpose();
+      const double s = first_touch(r0, v0, a0, st_.radius(p.i) + st_.radius(p.j), h);
+      if (s < earliest) earliest = s;
+    }
+    return earliest > onset_accept * setup_.dt ? earliest : std::numeric_limits<double>::infinity();
+  }
+
+  void check_finite() const {
+    for (Eigen::Index i = 0; i < st_.size(); ++i)
+      if (!st_.pos.row(i).allFinite() || !st_.vel.row(i).allFinite() || !st_.spin.row(i).allFinite())
+        throw std::runtime_error("the state became non-finite by t = " + std::to_string(time() / setup_.period) +
+                                 " orbits (step " + std::to_string(step_) + "): particle " + std::to_string(i) +
+                                 "; the scene is numerically unstable (check impacts.omega0_over_omega, "
+                                 "steps_per_impact and the initial particles)");
+  }
+
+  Setup setup_;
+  ShearingBox box_;
+  ParticleState st_;
+  Frame frame_;
+  Gravity gravity_;
+  Restitution restitution_;
+  Friction friction_;
+  NeighbourList neighbours_;
+  Counters counters_;
+  std::int64_t step_ = 0;
+  bool gravity_stale_ = true;  // refresh at the next step whatever its index
+  double omega0_sq_ = 0;
+  Vec3Array ps_, vs_, ws_, acc1_, acc_, dw_, sum_v_, sum_a_, sum_w_;  // RK4 stage buffers, allocated once
+  std::vector<std::size_t> new_pending_;  // neighbour-list pairs first met in the current trial stages
+};
+
+}  // namespace ringsim

@@ -1,0 +1,47 @@
+#pragma once
+// The runtime face of a simulation: one scene, one state, advanced in RK4 steps. The factory
+// picks the compile-time instantiation of the engine for the scene's effects.
+
+#include <cstdint>
+#include <memory>
+
+#include "counters.hpp"
+#include "scene.hpp"
+#include "state.hpp"
+
+namespace ringsim {
+
+// Which terms probe_acceleration() includes.
+struct ForceTerms {
+  bool frame = true;
+  bool gravity = true;  // evaluated afresh at the current state, not from the expansion
+  bool contacts = true;
+};
+
+class Simulation {
+ public:
+  virtual ~Simulation() = default;
+  // Advances by `steps` RK4 steps; throws std::runtime_error, naming time and particle, if
+  // the state stops being finite.
+  virtual void advance(std::int64_t steps) = 0;
+  virtual const ParticleState& state() const = 0;
+  virtual const Setup& setup() const = 0;
+  virtual const Counters& counters() const = 0;
+  virtual std::int64_t step_index() const = 0;
+  double time() const { return static_cast<double>(step_index()) * setup().dt; }  // s
+  // Energy integral (A.1), J: kinetic in the rotating frame, tidal and vertical potential,
+  // pair potential within R_grav. Constant without impacts, boundary crossings or pairs
+  // crossing R_grav (exactly so only with ΔT → 0).
+  virtual double energy() const = 0;
+  // Acceleration (m s^-2) and spin derivative (rad s^-2) at the current state, history untouched.
+  virtual void probe_acceleration(ForceTerms terms, Vec3Array& acc, Vec3Array& dspin) = 0;
+  // Replaces positions, velocities and spins (N×3, SI) at the current time; particles outside the
+  // box are replaced by their images. Contact history restarts and gravity is refreshed at once.
+  virtual void set_state(const Vec3Array& pos, const Vec3Array& vel, const Vec3Array& spin) = 0;
+  // Gravity acceleration (m s^-2) and jerk (m s^-3) at the current state (zero without gravity).
+  virtual void gravity_field(Vec3Array& acc, Vec3Array& jerk) = 0;
+};
+
+std::unique_ptr<Simulation> make_simulation(const SceneConfig& config, const InitialParticles* particles = nullptr);
+
+}  // namespace ringsim
