@@ -28,6 +28,7 @@ struct ContactWork {
   std::int64_t pair_evaluations = 0;
   std::int64_t onsets = 0;
   double max_overlap = 0.0;                         // ξ/(r_i + r_j)
+  double max_onset_speed = 0.0;                     // m s^-1, normal approach speed
   std::vector<std::size_t>* new_pending = nullptr;  // receives pairs that become pending
 };
 
@@ -81,6 +82,7 @@ void add_contact_forces(NeighbourList& list, const ParticleState& st, const Vec3
         if (!p.pending) p.gamma = restitution.gamma_at_onset(-vn);
         p.active = true;
         ++work.onsets;
+        work.max_onset_speed = std::max(work.max_onset_speed, -vn);
       }
       p.pending = false;
       gamma = p.gamma;
@@ -102,11 +104,16 @@ void add_contact_forces(NeighbourList& list, const ParticleState& st, const Vec3
     acc.row(i) += (fn / mi) * c;
     acc.row(j) -= (fn / mj) * c;
     if constexpr (Friction::spins) {
-      // eq. (17): sliding velocity at the contact point, spins taken relative to the frame.
+      // eq. (17): sliding velocity at the contact point, spins taken relative to the frame. The
+      // contact point splits the centre distance d in the ratio of the radii (lever arms
+      // r d/(r_i + r_j) instead of r): with overlap the arms r_i + r_j exceed d, and the torques
+      // would then not balance the moment of the friction forces (an angular-momentum error
+      // ~ξ/(r_i + r_j), 1e-3 at ω0/Ω = 400).
+      const double arm_i = st.radius(i) * d / reach, arm_j = st.radius(j) * d / reach;
       Vec3 wi = spin.row(i).transpose(), wj = spin.row(j).transpose();
       wi.z() -= frame_spin;
       wj.z() -= frame_spin;
-      const Vec3 v_coll = v - (st.radius(i) * wi + st.radius(j) * wj).cross(c);
+      const Vec3 v_coll = v - (arm_i * wi + arm_j * wj).cross(c);
       const Vec3 v_t = v_coll - v_coll.dot(c) * c;
       const double slide = v_t.norm();
       if (slide > 0.0) {
@@ -114,10 +121,10 @@ void add_contact_forces(NeighbourList& list, const ParticleState& st, const Vec3
         const Vec3 ct = v_t / slide;
         acc.row(i) -= (f / mi) * ct;
         acc.row(j) += (f / mj) * ct;
-        // eq. (18): torques of −f c_t at −r_i c on i and of +f c_t at +r_j c on j, I = 2/5 m r².
+        // eq. (18): torques of −f c_t at −arm_i c on i and of +f c_t at +arm_j c on j, I = 2/5 m r².
         const Vec3 axis = c.cross(ct);
-        dspin.row(i) += (2.5 * f / (mi * st.radius(i))) * axis;
-        dspin.row(j) += (2.5 * f / (mj * st.radius(j))) * axis;
+        dspin.row(i) += (2.5 * f * arm_i / (mi * st.radius(i) * st.radius(i))) * axis;
+        dspin.row(j) += (2.5 * f * arm_j / (mj * st.radius(j) * st.radius(j))) * axis;
       }
     }
   }

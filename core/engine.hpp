@@ -9,6 +9,7 @@
 //   Friction    NoFriction | CoulombFriction   spins integrated only with friction
 // A policy that is off compiles to nothing in the step.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -159,7 +160,8 @@ class Engine final : public Simulation {
                        friction_, stage, acc, dw_, work);
     counters_.contact_pair_evaluations += work.pair_evaluations;
     counters_.impacts += work.onsets;
-    if (work.max_overlap > counters_.max_overlap) counters_.max_overlap = work.max_overlap;
+    counters_.max_overlap = std::max(counters_.max_overlap, work.max_overlap);
+    counters_.max_onset_speed = std::max(counters_.max_onset_speed, work.max_onset_speed);
   }
 
   // One step of dt. A contact that starts inside a step turns its damping force on at once

@@ -1,6 +1,6 @@
 #pragma once
 // Friction policies (eqs. 16-18): none (no spins are integrated), or Coulomb friction k_f F_n
-// against the sliding velocity at the contact point.
+// against the sliding velocity at the contact point (lever arms: see add_contact_forces).
 //
 // Regularisation at zero sliding: the friction force is min(k_f F_n, (2/7) M |v_t| / τ_stop),
 // where (2/7) M |v_t| / τ_stop is the force that stops the sliding of two homogeneous spheres in

@@ -5,7 +5,7 @@ scenes in physical units, the simulation object and the command line."""
 from __future__ import annotations
 
 from . import _core
-from ._core import G, SATURN_GM, bridges_eps, clipped_dashpot, damping_for_restitution
+from ._core import SATURN_GM, G, bridges_eps, clipped_dashpot, damping_for_restitution
 from .scene import Friction, Gravity, Impacts, Scene, Sizes
 from .simulation import Simulation
 

@@ -40,6 +40,7 @@ py::dict counters_dict(const Counters& c) {
   d["neighbour_rebuilds"] = c.neighbour_rebuilds;
   d["onset_splits"] = c.onset_splits;
   d["max_overlap"] = c.max_overlap;
+  d["max_onset_speed"] = c.max_onset_speed;
   d["wall_seconds"] = c.wall_seconds;
   return d;
 }

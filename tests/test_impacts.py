@@ -1,0 +1,440 @@
+"""Two-body impacts in free space: the spring-dashpot impact model (eqs. 14-15, 19) against its closed form.
+
+Every scene here is frame="inertial" with gravity off and two particles in a box made large by a small tau
+(L = 250-900 m against a few metres of motion), so the pair never meets an image and, outside contact, moves
+on straight lines. Touch and separation are therefore located exactly, by solving |R + V s| = r1 + r2 on the
+free flight before and after contact, and the realised restitution, the contact duration and the peak
+overlap are measured without any sampling error of the step: what remains is the RK4 error of the contact
+itself (about 1e-4 at the default 50 steps per impact) and, in oblique impacts, the model's own geometric
+effect (the normal turns during the contact), which the 1-D closed form ignores and which we compare with an
+independent integration of the same 2-D model.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import ringsim
+from ringsim import Friction, Gravity, Impacts, Scene, Simulation
+
+OMEGA0_OVER_OMEGA = (100.0, 400.0, 3200.0)
+CONSTANT_EPS = (0.1, 0.25, 0.5, 0.9)
+V_IMPACT = 1e-3  # m/s, a typical ring impact speed
+
+
+def free_scene(
+    omega0_over_omega: float = 400.0,
+    restitution: str = "constant",
+    eps_n: float = 0.5,
+    tau: float = 1e-4,
+) -> Scene:
+    """Two particles in free space: no tidal/Coriolis terms, no gravity, a big plain periodic box."""
+    return Scene(
+        n_particles=2,
+        frame="inertial",
+        tau=tau,
+        gravity=Gravity(enabled=False),
+        impacts=Impacts(omega0_over_omega=omega0_over_omega, restitution=restitution, eps_n=eps_n),
+        friction=Friction(enabled=False),
+    )
+
+
+def sphere_masses(radii: np.ndarray, density: float = 900.0) -> np.ndarray:
+    return density * (4.0 / 3.0) * math.pi * np.asarray(radii, dtype=float) ** 3
+
+
+def flight_roots(r: np.ndarray, v: np.ndarray, reach: float) -> np.ndarray:
+    """Times s (ascending) at which |r + v s| = reach on a straight line."""
+    a, b, c = v @ v, 2.0 * (r @ v), r @ r - reach * reach
+    disc = math.sqrt(b * b - 4.0 * a * c)
+    q = -0.5 * (b + math.copysign(disc, b))  # stable quadratic roots
+    return np.sort([q / a, c / q])
+
+
+class Impact:
+    """Result of one two-body impact: touch and separation from the free flight on either side."""
+
+    def __init__(self, sim: Simulation, r_touch: np.ndarray, v_in: np.ndarray, t_touch: float, steps: int):
+        self.sim = sim
+        self.reach = float(sim.radii.sum())
+        p, u = sim.positions, sim.velocities
+        r_end, self.v_out = p[0] - p[1], u[0] - u[1]
+        # The last contact step ends with the pair apart and separating: since then (and since the force
+        # vanished, before the geometric separation) it has moved freely, so back-track the straight line.
+        s_off = flight_roots(r_end, self.v_out, self.reach)[1]
+        assert s_off <= 0.0
+        self.t_separation = sim.time + s_off
+        self.c_in = r_touch / self.reach
+        self.c_out = (r_end + self.v_out * s_off) / self.reach
+        self.v_in = v_in
+        self.t_touch = t_touch
+        self.steps = steps
+
+    @property
+    def vn_in(self) -> float:
+        return -float(self.v_in @ self.c_in)
+
+    @property
+    def vn_out(self) -> float:
+        return float(self.v_out @ self.c_out)
+
+    @property
+    def eps(self) -> float:
+        """Realised normal restitution: post/pre normal relative speed at separation/touch."""
+        return self.vn_out / self.vn_in
+
+    @property
+    def duration(self) -> float:
+        return self.t_separation - self.t_touch
+
+
+def pair_state(radii: np.ndarray, r_rel: np.ndarray, v_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Positions and velocities of a pair with relative state (r_rel, v_rel), centre of mass at rest at the
+    origin (so nothing ever crosses the box boundary)."""
+    m = sphere_masses(radii)
+    f_i, f_j = m[1] / m.sum(), m[0] / m.sum()
+    return np.array([f_i * r_rel, -f_j * r_rel]), np.array([f_i * v_rel, -f_j * v_rel]), m
+
+
+def impact(
+    scene: Scene,
+    radii: tuple[float, float] = (1.0, 1.0),
+    speed: float = V_IMPACT,
+    b: float = 0.0,
+    lead_steps: float = 3.5,
+    on_step: Callable[[Simulation], None] | None = None,
+    max_steps: int = 1000,
+) -> Impact:
+    """Runs one impact along -x with impact parameter b (m); touch `lead_steps` steps after the start.
+
+    Advances one step at a time until the centres are farther apart than r1 + r2 and separating, calling
+    on_step(sim) at the start and after each step."""
+    radii_a = np.asarray(radii, dtype=float)
+    reach = float(radii_a.sum())
+    dt = scene.derived["dt"]
+    v_rel = np.array([-speed, 0.0, 0.0])
+    r_touch = np.array([math.sqrt(reach * reach - b * b), b, 0.0])
+    r_start = r_touch - v_rel * (lead_steps * dt)
+    pos, vel, _ = pair_state(radii_a, r_start, v_rel)
+    sim = Simulation(scene, positions=pos, velocities=vel, radii=radii_a)
+    # Touch time from the start on the straight line, recomputed from the state as the core holds it.
+    p, u = sim.positions, sim.velocities
+    r0, v0 = p[0] - p[1], u[0] - u[1]
+    s_touch = flight_roots(r0, v0, reach)[0]
+    touched = False
+    if on_step is not None:
+        on_step(sim)
+    for k in range(1, max_steps + 1):
+        sim.advance(1)
+        if on_step is not None:
+            on_step(sim)
+        p, u = sim.positions, sim.velocities
+        r, v = p[0] - p[1], u[0] - u[1]
+        if r @ r < reach * reach:
+            touched = True
+        elif touched and r @ v > 0.0:
+            return Impact(sim, r0 + v0 * s_touch, v0, s_touch, k)
+    raise AssertionError(f"the impact did not end within {max_steps} steps (touched: {touched})")
+
+
+def dashpot_ode(g: float) -> tuple[float, float]:
+    """Independent (eps, duration in 1/omega0) of xi'' = -max(0, xi + 2 g xi'), xi(0) = 0, xi'(0) = 1,
+    integrated through the clipping to the separation xi = 0."""
+
+    def rhs(_t: float, y: np.ndarray) -> list[float]:
+        return [y[1], -max(0.0, y[0] + 2.0 * g * y[1])]
+
+    def separation(_t: float, y: np.ndarray) -> float:
+        return y[0]
+
+    separation.terminal = True
+    separation.direction = -1.0
+    sol = solve_ivp(rhs, (0.0, 50.0), [0.0, 1.0], method="DOP853", rtol=1e-13, atol=1e-15, events=separation)
+    assert sol.status == 1, "no separation found"
+    return -float(sol.y_events[0][0][1]), float(sol.t_events[0][0])
+
+
+def oblique_ode(omega0: float, gamma: float, reach: float, c_in: np.ndarray, v_in: np.ndarray) -> tuple[float, float]:
+    """Independent (eps, duration s) of the same model in 2-D: relative motion under the central force
+    F/M = max(0, omega0^2 xi + 2 gamma xi') c from touch to separation (the normal turns during contact)."""
+    scale_t, scale_l = 1.0 / omega0, reach  # integrate in units of 1/omega0 and of r1 + r2
+    g = gamma / omega0
+
+    def rhs(_t: float, y: np.ndarray) -> np.ndarray:
+        r, v = y[:2], y[2:]
+        d = math.hypot(r[0], r[1])
+        c = r / d
+        f = max(0.0, (1.0 - d) - 2.0 * g * (v @ c)) if d < 1.0 else 0.0
+        return np.concatenate([v, f * c])
+
+    def separation(_t: float, y: np.ndarray) -> float:
+        return math.hypot(y[0], y[1]) - 1.0
+
+    separation.terminal = True
+    separation.direction = 1.0
+    y0 = np.concatenate([c_in[:2], v_in[:2] * scale_t / scale_l])
+    sol = solve_ivp(rhs, (0.0, 50.0), y0, method="DOP853", rtol=1e-12, atol=1e-14, events=separation)
+    assert sol.status == 1
+    y = sol.y_events[0][0]
+    c_out = y[:2] / math.hypot(y[0], y[1])
+    eps = float(y[2:] @ c_out) / -float(v_in[:2] @ c_in[:2] * scale_t / scale_l)
+    return eps, float(sol.t_events[0][0]) * scale_t
+
+
+def peak_overlap(g: float) -> float:
+    """Analytic maximum of xi(t) for xi'' + 2 g xi' + xi = 0, xi(0) = 0, xi'(0) = 1 (peak at xi' = 0, while
+    the force is still positive, so the clipping does not touch it)."""
+    if abs(g - 1.0) < 1e-9:
+        return math.exp(-1.0)  # xi = t e^-t, peak at t = 1
+    if g < 1.0:
+        w = math.sqrt(1.0 - g * g)
+        t = math.atan2(w, g) / w  # tan(w t) = w / g
+        return math.exp(-g * t) * math.sin(w * t) / w
+    s = math.sqrt(g * g - 1.0)
+    t = math.atanh(s / g) / s  # tanh(s t) = s / g
+    return math.exp(-g * t) * math.sinh(s * t) / s
+
+
+# ---------------------------------------------------------------------------------------------------------
+# 1. Realised eps_n for constant restitution.
+
+
+@pytest.mark.parametrize("omega0_over_omega", OMEGA0_OVER_OMEGA)
+@pytest.mark.parametrize("eps_n", CONSTANT_EPS)
+def test_head_on_restitution_matches_target(eps_n: float, omega0_over_omega: float) -> None:
+    """A head-on impact at 1e-3 m/s realises the target eps_n within 1 % at 50 steps per impact, for every
+    stiffness (the damping is the exact inverse of the clipped dashpot, so only RK4 error remains)."""
+    hit = impact(free_scene(omega0_over_omega, eps_n=eps_n))
+    assert hit.sim.counters["impacts"] == 1
+    # 1 % is the brief's bound; the RK4 error at 50 steps per impact is ~1e-4 (measured <= 9e-5).
+    assert hit.eps == pytest.approx(eps_n, rel=1e-2)
+
+
+@pytest.mark.parametrize("omega0_over_omega", OMEGA0_OVER_OMEGA)
+@pytest.mark.parametrize("eps_n", CONSTANT_EPS)
+def test_oblique_restitution_matches_2d_model(eps_n: float, omega0_over_omega: float) -> None:
+    """An oblique impact (impact parameter half the contact distance, 30 deg) realises the eps_n and the
+    duration of an independent 2-D integration of the same central dashpot force, for every stiffness.
+
+    In an oblique impact the normal c turns during contact by about v_t T_dur/(r1 + r2), so the realised
+    eps departs from the 1-D design value by an amount of order xi/(r1 + r2) (27 % at eps 0.1 and
+    omega0/Omega = 100, 1e-3 m/s): a property of the force model, not of the integration, which is what is
+    checked here."""
+    scene = free_scene(omega0_over_omega, eps_n=eps_n)
+    hit = impact(scene, b=1.0)
+    omega0 = scene.derived["omega0"]
+    gamma = ringsim.damping_for_restitution(eps_n) * omega0
+    eps_ode, dur_ode = oblique_ode(omega0, gamma, hit.reach, hit.c_in, hit.v_in)
+    # RK4 at 50 steps/impact against a 1e-12 ODE solution: measured <= 1.3e-4 (eps) and 8e-5 (duration); 1e-3
+    # keeps a margin and is far below the geometric effect itself where it matters (up to 0.27 here).
+    assert hit.eps == pytest.approx(eps_ode, rel=1e-3)
+    assert hit.duration == pytest.approx(dur_ode, rel=1e-3)
+
+
+@pytest.mark.parametrize(
+    ("omega0_over_omega", "eps_n"),
+    [(3200.0, 0.25), (3200.0, 0.5), (3200.0, 0.9), (400.0, 0.9)],
+)
+def test_oblique_restitution_matches_target(omega0_over_omega: float, eps_n: float) -> None:
+    """Where the overlap is small against r1 + r2 (stiff springs) or the damping weak, an oblique impact
+    realises the target eps_n within 1 % too (the geometric effect measured above is <= 2e-3 in these
+    cases)."""
+    hit = impact(free_scene(omega0_over_omega, eps_n=eps_n), b=1.0)
+    assert hit.c_in[1] == pytest.approx(0.5, rel=1e-9)  # really oblique: 30 deg off head-on
+    assert hit.eps == pytest.approx(eps_n, rel=1e-2)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# 2. The Bridges et al. law (19).
+
+BRIDGES_SPEEDS = (3e-5, 2e-4, 1e-3, 5e-3, 5e-2)  # m/s: below v_c, the power law, and on the 0.25 floor
+
+
+def bridges_formula(v: float, v_c: float = 7.7e-5, exponent: float = -0.234, floor: float = 0.25) -> float:
+    return 1.0 if v <= v_c else max((v / v_c) ** exponent, floor)
+
+
+@pytest.mark.parametrize("omega0_over_omega", (400.0, 3200.0))
+@pytest.mark.parametrize("speed", BRIDGES_SPEEDS)
+def test_bridges_law_realised(speed: float, omega0_over_omega: float) -> None:
+    """Head-on impacts over three decades of speed realise eps = bridges_eps(v) within 1 %: elastic below
+    v_c, the power law above, the 0.25 floor above v_c 4^(1/0.234) = 0.029 m/s."""
+    target = ringsim.bridges_eps(speed)
+    assert target == pytest.approx(bridges_formula(speed), rel=1e-14)  # the binding is eq. (19)
+    if speed < 7.7e-5:
+        assert target == 1.0
+    if speed > 7.7e-5 * 4.0 ** (1.0 / 0.234):
+        assert target == 0.25
+    hit = impact(free_scene(omega0_over_omega, restitution="bridges"), speed=speed)
+    # eps is fixed at the onset from the normal speed there, which equals the approach speed (the contact is
+    # committed 1e-7 dt after the located touch); the rest is RK4 error (~1e-4).
+    assert hit.eps == pytest.approx(target, rel=1e-2)
+
+
+def test_bridges_law_spans_the_range() -> None:
+    """The speeds used above sample all three branches of eq. (19) (so the test above is not all on one)."""
+    eps = [ringsim.bridges_eps(v) for v in BRIDGES_SPEEDS]
+    assert eps[0] == 1.0 and eps[-1] == 0.25
+    assert all(0.25 < e < 1.0 for e in eps[1:-1])
+    assert np.all(np.diff(eps) < 0)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# 3. Impact duration.
+
+
+@pytest.mark.parametrize("omega0_over_omega", OMEGA0_OVER_OMEGA)
+@pytest.mark.parametrize("eps_n", CONSTANT_EPS)
+def test_impact_duration(eps_n: float, omega0_over_omega: float) -> None:
+    """The contact lasts the model's design duration clipped_dashpot(g)[1]/omega0 (from 1.38 pi/omega0 at
+    eps 0.1 to pi/omega0 for eps -> 1), and about pi/omega0 at eps 0.9 (eq. 15)."""
+    scene = free_scene(omega0_over_omega, eps_n=eps_n)
+    omega0 = scene.derived["omega0"]
+    hit = impact(scene)
+    design = ringsim.clipped_dashpot(ringsim.damping_for_restitution(eps_n))[1] / omega0
+    # The brief's bound is 5 %; touch and separation come from the free flight, so the measured error is the
+    # RK4 one (<= 3e-5) and 1e-3 is asserted.
+    assert hit.duration == pytest.approx(design, rel=1e-3)
+    if eps_n == 0.9:
+        assert hit.duration == pytest.approx(math.pi / omega0, rel=0.05)
+        assert scene.derived["impact_duration"] == pytest.approx(math.pi / omega0, rel=1e-12)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# 4. The closed form against an independent integration.
+
+# Under-, critically and over-damped; 1 +- 5e-8 probe the core's special case of |g - 1| < 1e-7.
+DAMPING_RATIOS = (0.02, 0.2, 0.6, 0.999, 1.0 - 5e-8, 1.0, 1.0 + 5e-8, 1.001, 1.5, 4.0)
+
+
+@pytest.mark.parametrize("g", DAMPING_RATIOS)
+def test_clipped_dashpot_against_ode(g: float) -> None:
+    """clipped_dashpot(g) (eps and duration of the clipped free impact) agrees with a DOP853 integration of
+    xi'' = -max(0, xi + 2 g xi') through the clipping, to 1e-8 (the ODE is solved at rtol 1e-13 and agrees
+    with the closed form to <= 1e-12 away from g = 1, so 1e-8 is the brief's bound with a wide margin)."""
+    eps, duration = ringsim.clipped_dashpot(g)
+    eps_ode, dur_ode = dashpot_ode(g)
+    assert eps == pytest.approx(eps_ode, rel=1e-8)
+    assert duration == pytest.approx(dur_ode, rel=1e-8)
+
+
+@pytest.mark.parametrize("eps", (0.02, 0.1, 0.25, 0.5, 1.0 / math.e**2, 0.9, 0.999))
+def test_damping_for_restitution_inverts(eps: float) -> None:
+    """damping_for_restitution(eps) is the damping whose clipped impact gives eps: to 1e-10 in the closed form
+    (restitution.hpp promises ~1e-14) and to 1e-8 in the independent integration. eps = e^-2 is the critically
+    damped case."""
+    g = ringsim.damping_for_restitution(eps)
+    assert ringsim.clipped_dashpot(g)[0] == pytest.approx(eps, rel=1e-10)
+    assert dashpot_ode(g)[0] == pytest.approx(eps, rel=1e-8)
+
+
+def test_clipped_dashpot_limits() -> None:
+    """Closed-form limits: no damping is elastic with duration pi; critical damping (g = 1, xi = t e^-t) has
+    its force zero at t* = 2 where xi = 2 e^-2 and xi' = -e^-2, so eps = e^-2 and duration 2 + xi/eps = 4."""
+    assert ringsim.clipped_dashpot(0.0) == pytest.approx((1.0, math.pi), rel=1e-15)
+    assert ringsim.damping_for_restitution(1.0) == 0.0
+    eps, duration = ringsim.clipped_dashpot(1.0)
+    assert eps == pytest.approx(math.exp(-2.0), rel=1e-14)
+    assert duration == pytest.approx(4.0, rel=1e-14)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# 5. Unequal particles: momentum and overlap.
+
+
+@pytest.mark.parametrize("b_over_reach", (0.0, 0.4))
+def test_unequal_momentum_and_peak_overlap(b_over_reach: float) -> None:
+    """Radii 0.5 m and 5 m (mass ratio 1000) at 1e-3 m/s, Bridges law: total linear momentum is conserved to
+    1e-12 of the momentum each particle carries (mu v) at every step, and the peak overlap is the clipped
+    dashpot's analytic maximum xi_max(g) v_n/omega0 within 1 % (never deeper than it by more than 0.1 %)."""
+    radii = (0.5, 5.0)
+    scene = free_scene(400.0, restitution="bridges", tau=1e-3)
+    omega0 = scene.derived["omega0"]
+    m = sphere_masses(radii)
+    assert m[1] / m[0] == pytest.approx(1000.0, rel=1e-12)
+    mu = m[0] * m[1] / m.sum()
+    reach = sum(radii)
+    p_scale = mu * V_IMPACT  # momentum exchanged is (1 + eps) mu v_n: the scale of what could go wrong
+    drift, overlaps, start = [], [], []
+
+    def watch(sim: Simulation) -> None:
+        p, u = sim.positions, sim.velocities
+        if not start:
+            start.append((sim.masses[:, None] * u).sum(axis=0))  # ~0 up to the rounding of the velocities
+        p0 = start[0]
+        drift.append(np.abs((sim.masses[:, None] * u).sum(axis=0) - p0).max() / p_scale)
+        overlaps.append(reach - float(np.linalg.norm(p[0] - p[1])))
+
+    hit = impact(scene, radii=radii, b=b_over_reach * reach, on_step=watch)
+    assert hit.sim.counters["impacts"] == 1
+    assert np.allclose(hit.sim.masses, m, rtol=1e-14)
+    # Forces are applied as +F/m_i and -F/m_j, so m_i a_i + m_j a_j cancels to rounding of each ~1e-16 term;
+    # ~100 steps of it stay far below 1e-12.
+    assert max(drift) < 1e-12
+    vn = hit.vn_in
+    g = ringsim.damping_for_restitution(ringsim.bridges_eps(vn))
+    xi_max = peak_overlap(g) * vn / omega0
+    measured = max(max(overlaps), hit.sim.counters["max_overlap"] * reach)
+    # Sampling the peak at 50 steps per pi/omega0 lowers it by at most ~(pi/50)^2/2 = 0.2 %; the oblique case
+    # adds a geometric effect of order xi/(r1 + r2) = 4e-3. 1 % covers both; deeper than 0.1 % is an error.
+    assert measured == pytest.approx(xi_max, rel=1e-2)
+    assert measured <= xi_max * (1.0 + 1e-3)
+
+
+def test_peak_overlap_formula_against_ode() -> None:
+    """The analytic peak overlap used above agrees with the numerical maximum of the ODE solution."""
+    for g in (0.1, 0.5, 1.0, 2.0):
+        sol = solve_ivp(
+            lambda _t, y, g=g: [y[1], -(y[0] + 2.0 * g * y[1])],
+            (0.0, 3.0),
+            [0.0, 1.0],
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-14,
+            dense_output=True,
+        )
+        t = np.linspace(0.0, 3.0, 300001)
+        assert sol.sol(t)[0].max() == pytest.approx(peak_overlap(g), rel=1e-9)
+
+
+# ---------------------------------------------------------------------------------------------------------
+# 6. No attraction at the end of the contact.
+
+
+@pytest.mark.parametrize(("radii", "b"), [((1.0, 1.0), 0.0), ((0.5, 5.0), 2.0)])
+def test_no_attractive_normal_force(radii: tuple[float, float], b: float) -> None:
+    """Throughout an eps = 0.1 impact the normal relative acceleration from the contact (probed at each step
+    during contact) equals max(0, omega0^2 xi - 2 gamma v_n): never negative, although the unclipped dashpot
+    would pull the pair together in the last part of the contact (checked to occur, so the test can fail)."""
+    eps_n = 0.1
+    scene = free_scene(400.0, eps_n=eps_n, tau=1e-3)
+    omega0 = scene.derived["omega0"]
+    gamma = ringsim.damping_for_restitution(eps_n) * omega0
+    reach = sum(radii)
+    scale = omega0 * V_IMPACT  # m/s^2, the size of the contact's relative acceleration
+    rows = []
+
+    def watch(sim: Simulation) -> None:
+        p, u = sim.positions, sim.velocities
+        r, v = p[0] - p[1], u[0] - u[1]
+        d = float(np.linalg.norm(r))
+        if d >= reach:
+            return
+        c = r / d
+        acc, _ = sim.probe_acceleration(frame=False, gravity=False)
+        rows.append((float((acc[0] - acc[1]) @ c), omega0**2 * (reach - d) - 2.0 * gamma * float(v @ c)))
+
+    impact(scene, radii=radii, b=b, on_step=watch)
+    a_n, raw = np.array(rows).T
+    assert len(a_n) > 40  # the whole contact was watched (50-70 steps)
+    assert a_n.min() >= -1e-14 * scale  # never attractive, up to rounding
+    clipped = raw < 0.0
+    assert clipped.sum() >= 5  # an unclipped dashpot would attract here: the check above has teeth
+    assert np.all(np.abs(a_n[clipped]) <= 1e-14 * scale)  # clipped: exactly no force
+    # Elsewhere the probe is the model's F/M = omega0^2 xi - 2 gamma v_n (relative acceleration = F/M).
+    np.testing.assert_allclose(a_n[~clipped], raw[~clipped], rtol=1e-9, atol=1e-12 * scale)
