@@ -13,9 +13,9 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <vector>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "box.hpp"
 #include "contacts.hpp"

@@ -22,37 +22,24 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable
 
 import numpy as np
 import pytest
+from two_body import V_IMPACT, free_scene, pair_state, run_through_impact, sphere_masses
 
 import ringsim
-from ringsim import Friction, Gravity, Impacts, Scene, Simulation
-
-V_IMPACT = 1e-3  # m/s
+from ringsim import Friction, Gravity, Scene, Simulation
 
 
-def free_scene(
+def friction_scene(
     k_f: float | None,
     omega0_over_omega: float = 400.0,
     eps_n: float = 0.5,
     tau: float = 1e-4,
     gravity: Gravity | None = None,
 ) -> Scene:
-    """Two particles in free space; friction off when k_f is None."""
-    return Scene(
-        n_particles=2,
-        frame="inertial",
-        tau=tau,
-        gravity=gravity or Gravity(enabled=False),
-        impacts=Impacts(omega0_over_omega=omega0_over_omega, restitution="constant", eps_n=eps_n),
-        friction=Friction(enabled=False) if k_f is None else Friction(enabled=True, k_f=k_f),
-    )
-
-
-def sphere_masses(radii: np.ndarray, density: float = 900.0) -> np.ndarray:
-    return density * (4.0 / 3.0) * math.pi * np.asarray(radii, dtype=float) ** 3
+    """Two particles in free space with constant eps_n; friction off when k_f is None."""
+    return free_scene(omega0_over_omega, eps_n=eps_n, tau=tau, k_f=k_f, gravity=gravity)
 
 
 def pair(
@@ -63,10 +50,7 @@ def pair(
     spins: np.ndarray | None = None,
 ) -> Simulation:
     """A pair with relative position/velocity (i minus j), centre of mass at rest at the origin."""
-    m = sphere_masses(radii)
-    f_i, f_j = m[1] / m.sum(), m[0] / m.sum()
-    pos = np.array([f_i * r_rel, -f_j * r_rel])
-    vel = np.array([f_i * v_rel, -f_j * v_rel])
+    pos, vel, _ = pair_state(radii, r_rel, v_rel)
     return Simulation(scene, positions=pos, velocities=vel, radii=np.asarray(radii, dtype=float), spins=spins)
 
 
@@ -102,23 +86,6 @@ def momenta(sim: Simulation) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     )
 
 
-def run_until_apart(sim: Simulation, on_step: Callable[[Simulation], None] | None = None, max_steps: int = 1000) -> int:
-    """Steps until the pair has touched and is again apart and separating; returns the steps taken."""
-    reach = float(sim.radii.sum())
-    touched = False
-    for k in range(1, max_steps + 1):
-        sim.advance(1)
-        if on_step is not None:
-            on_step(sim)
-        p, u = sim.positions, sim.velocities
-        dr, dv = p[0] - p[1], u[0] - u[1]
-        if dr @ dr < reach * reach:
-            touched = True
-        elif touched and dr @ dv > 0.0:
-            return k
-    raise AssertionError(f"the impact did not end within {max_steps} steps")
-
-
 # ---------------------------------------------------------------------------------------------------------
 # 1. Conservation in an oblique impact with friction.
 
@@ -131,7 +98,7 @@ def oblique_impact_errors(k_f: float, steps_per_impact: float = 50.0) -> tuple[f
     mu v is what each particle carries and the impact exchanges; mu v b is what friction redistributes (the
     spins receive (r_i + r_j) k_f J_n ~ 0.1-0.3 of it), so a defect in the exchange shows at full weight."""
     radii = (1.0, 2.0)
-    scene = dataclasses.replace(free_scene(k_f), steps_per_impact=steps_per_impact)
+    scene = dataclasses.replace(friction_scene(k_f), steps_per_impact=steps_per_impact)
     v = V_IMPACT
     sim = oblique_pair(scene, radii, v / math.sqrt(2.0), v / math.sqrt(2.0))
     m = sim.masses
@@ -155,7 +122,7 @@ def oblique_impact_errors(k_f: float, steps_per_impact: float = 50.0) -> tuple[f
         assert np.abs(pos - last[0]).max() < 1e-2
         last[0] = pos.copy()
 
-    run_until_apart(sim, watch)
+    run_through_impact(sim, watch)
     _, _, l_spin = momenta(sim)
     return max(p_err), max(l_err), float(np.linalg.norm(l_spin)) / l_scale
 
@@ -202,7 +169,7 @@ def test_spin_change_while_sliding(omega0_over_omega: float) -> None:
     3e-4 at 3200, hence the 1 % bound."""
     k_f, eps_n, v_n, v_t = 0.01, 0.5, V_IMPACT, 0.5 * V_IMPACT
     radii = (1.0, 2.0)
-    scene = free_scene(k_f, omega0_over_omega, eps_n=eps_n)
+    scene = friction_scene(k_f, omega0_over_omega, eps_n=eps_n)
     sim = oblique_pair(scene, radii, v_n, v_t)
     m, r = sim.masses, sim.radii
     big_m = m[0] * m[1] / m.sum()
@@ -214,7 +181,7 @@ def test_spin_change_while_sliding(omega0_over_omega: float) -> None:
         if d < reach:
             slide.append(float(vt @ np.cross([0.0, 0.0, 1.0], c)))  # sliding speed along the initial sense
 
-    run_until_apart(sim, watch)
+    run_through_impact(sim, watch)
     # Sliding never stops: the Coulomb force alone slows it by (7/2) k_f (1 + eps) v_n = 0.105 v_t.
     assert min(slide) > 0.8 * v_t
     assert len(slide) > 40
@@ -235,7 +202,7 @@ def test_zero_friction_is_no_friction_impact() -> None:
     k_f = 0 and with friction off, and the spins do not change in either."""
     radii = (1.0, 2.0)
     spins = np.array([[0.0, 0.0, 3e-4], [1e-4, -2e-4, 5e-5]])
-    sims = [oblique_pair(free_scene(k), radii, V_IMPACT, 0.7 * V_IMPACT, spins=spins) for k in (None, 0.0)]
+    sims = [oblique_pair(friction_scene(k), radii, V_IMPACT, 0.7 * V_IMPACT, spins=spins) for k in (None, 0.0)]
     for _ in range(120):  # ~3.5 steps of approach, ~55 of contact, the rest apart
         for s in sims:
             s.advance(1)
@@ -281,11 +248,11 @@ def test_sliding_settles_without_chatter() -> None:
     big_m = m[0] * m[1] / m.sum()
     # Gravity refreshed every step (dt_orbits below one step), so the linear force expansion adds as little
     # error as it can to the angular momentum (at dt_orbits = 0.001 its O(dT^2) tangential error is ~1e-5 here).
-    probe = free_scene(k_f, eps_n=eps_n, tau=1e-3)
+    probe = friction_scene(k_f, eps_n=eps_n, tau=1e-3)
     d0 = probe.derived
     dt_max = math.pi / d0["omega0"] / 50.0
     gravity = Gravity(enabled=True, r_grav=10.0, dt_orbits=0.5 * dt_max / d0["period"])
-    scene = free_scene(k_f, eps_n=eps_n, tau=1e-3, gravity=gravity)
+    scene = friction_scene(k_f, eps_n=eps_n, tau=1e-3, gravity=gravity)
     der = scene.derived
     assert der["steps_per_gravity"] == 1
     assert der["D_clump"] < 10.0 < 0.5 * der["L"]  # eq. (11)

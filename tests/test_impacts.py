@@ -18,34 +18,13 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
+from two_body import V_IMPACT, free_scene, pair_state, run_through_impact, sphere_masses
 
 import ringsim
-from ringsim import Friction, Gravity, Impacts, Scene, Simulation
+from ringsim import Scene, Simulation
 
 OMEGA0_OVER_OMEGA = (100.0, 400.0, 3200.0)
 CONSTANT_EPS = (0.1, 0.25, 0.5, 0.9)
-V_IMPACT = 1e-3  # m/s, a typical ring impact speed
-
-
-def free_scene(
-    omega0_over_omega: float = 400.0,
-    restitution: str = "constant",
-    eps_n: float = 0.5,
-    tau: float = 1e-4,
-) -> Scene:
-    """Two particles in free space: no tidal/Coriolis terms, no gravity, a big plain periodic box."""
-    return Scene(
-        n_particles=2,
-        frame="inertial",
-        tau=tau,
-        gravity=Gravity(enabled=False),
-        impacts=Impacts(omega0_over_omega=omega0_over_omega, restitution=restitution, eps_n=eps_n),
-        friction=Friction(enabled=False),
-    )
-
-
-def sphere_masses(radii: np.ndarray, density: float = 900.0) -> np.ndarray:
-    return density * (4.0 / 3.0) * math.pi * np.asarray(radii, dtype=float) ** 3
 
 
 def flight_roots(r: np.ndarray, v: np.ndarray, reach: float) -> np.ndarray:
@@ -93,14 +72,6 @@ class Impact:
         return self.t_separation - self.t_touch
 
 
-def pair_state(radii: np.ndarray, r_rel: np.ndarray, v_rel: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Positions and velocities of a pair with relative state (r_rel, v_rel), centre of mass at rest at the
-    origin (so nothing ever crosses the box boundary)."""
-    m = sphere_masses(radii)
-    f_i, f_j = m[1] / m.sum(), m[0] / m.sum()
-    return np.array([f_i * r_rel, -f_j * r_rel]), np.array([f_i * v_rel, -f_j * v_rel]), m
-
-
 def impact(
     scene: Scene,
     radii: tuple[float, float] = (1.0, 1.0),
@@ -126,20 +97,10 @@ def impact(
     p, u = sim.positions, sim.velocities
     r0, v0 = p[0] - p[1], u[0] - u[1]
     s_touch = flight_roots(r0, v0, reach)[0]
-    touched = False
     if on_step is not None:
         on_step(sim)
-    for k in range(1, max_steps + 1):
-        sim.advance(1)
-        if on_step is not None:
-            on_step(sim)
-        p, u = sim.positions, sim.velocities
-        r, v = p[0] - p[1], u[0] - u[1]
-        if r @ r < reach * reach:
-            touched = True
-        elif touched and r @ v > 0.0:
-            return Impact(sim, r0 + v0 * s_touch, v0, s_touch, k)
-    raise AssertionError(f"the impact did not end within {max_steps} steps (touched: {touched})")
+    steps = run_through_impact(sim, on_step, max_steps)
+    return Impact(sim, r0 + v0 * s_touch, v0, s_touch, steps)
 
 
 def dashpot_ode(g: float) -> tuple[float, float]:
