@@ -24,12 +24,20 @@ namespace ringsim {
 // ends at a located touch, where contacts not yet begun exert no force; probe: evaluate only.
 enum class Stage { commit, trial, pre_onset, probe };
 
+// One contact onset: the pair and its normal approach speed.
+struct ImpactEvent {
+  std::uint32_t i, j;
+  double speed;  // m s^-1
+};
+
 struct ContactWork {
   std::int64_t pair_evaluations = 0;
   std::int64_t onsets = 0;
-  double max_overlap = 0.0;                         // ξ/(r_i + r_j)
+  double max_overlap = 0.0;  // ξ/(r_i + r_j)
+  std::uint32_t max_overlap_i = 0, max_overlap_j = 0;
   double max_onset_speed = 0.0;                     // m s^-1, normal approach speed
   std::vector<std::size_t>* new_pending = nullptr;  // receives pairs that become pending
+  std::vector<ImpactEvent>* impacts = nullptr;      // receives the onsets
 };
 
 // Time s ∈ (0, h] at which two spheres on R(s) = R0 + V0 s + A0 s²/2 first touch (|R| = reach),
@@ -83,10 +91,15 @@ void add_contact_forces(NeighbourList& list, const ParticleState& st, const Vec3
         p.active = true;
         ++work.onsets;
         work.max_onset_speed = std::max(work.max_onset_speed, -vn);
+        if (work.impacts) work.impacts->push_back({i, j, -vn});
       }
       p.pending = false;
       gamma = p.gamma;
-      work.max_overlap = std::max(work.max_overlap, xi / reach);
+      if (xi / reach > work.max_overlap) {
+        work.max_overlap = xi / reach;
+        work.max_overlap_i = i;
+        work.max_overlap_j = j;
+      }
     } else if (!p.active && !p.pending) {
       if (stage == Stage::pre_onset) continue;
       gamma = restitution.gamma_at_onset(-vn);

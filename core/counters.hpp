@@ -14,6 +14,9 @@ struct Counters {
   std::int64_t neighbour_rebuilds = 0;
   std::int64_t onset_splits = 0;               // steps split at a contact onset
   double max_overlap = 0.0;                    // max ξ/(r_i + r_j) seen at step boundaries, 1
+  std::int64_t max_overlap_i = -1;             // the pair and step of that overlap
+  std::int64_t max_overlap_j = -1;
+  std::int64_t max_overlap_step = -1;
   double max_onset_speed = 0.0;                // m s^-1, fastest normal approach at a contact onset
   double wall_seconds = 0.0;                   // s, inside advance()
 };

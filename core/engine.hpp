@@ -113,6 +113,61 @@ class Engine final : public Simulation {
     gravity_stale_ = true;
   }
 
+  Checkpoint checkpoint() const override {
+    Checkpoint c;
+    c.step = step_;
+    c.pos = st_.pos;
+    c.vel = st_.vel;
+    c.spin = st_.spin;
+    for (const auto& p : neighbours_.pairs)
+      if (p.active || p.pending) c.contacts.push_back(p);
+    if constexpr (Gravity::enabled) {
+      c.gravity_valid = !gravity_stale_;
+      c.gravity_t0 = gravity_.t0;
+      c.gravity_acc = gravity_.acc0;
+      c.gravity_jerk = gravity_.jerk;
+    }
+    c.impacts = impact_log_;
+    c.counters = counters_;
+    return c;
+  }
+
+  void restore(const Checkpoint& c) override {
+    const auto n = st_.size();
+    auto fits = [n](const Vec3Array& a) { return a.rows() == n; };
+    if (!fits(c.pos) || !fits(c.vel) || !fits(c.spin) || c.step < 0)
+      throw std::invalid_argument("checkpoint does not fit this scene: it holds " + std::to_string(c.pos.rows()) +
+                                  " particles, the scene " + std::to_string(n));
+    for (const auto& p : c.contacts)
+      if (p.i >= p.j || p.j >= n) throw std::invalid_argument("checkpoint holds a contact of unknown particles");
+    if constexpr (Gravity::enabled) {
+      if (c.gravity_valid && (!fits(c.gravity_acc) || (gravity_.linear && !fits(c.gravity_jerk))))
+        throw std::invalid_argument("checkpoint gravity terms do not fit this scene");
+      gravity_stale_ = !c.gravity_valid;
+      gravity_.t0 = c.gravity_t0;
+      gravity_.acc0 = c.gravity_acc;
+      gravity_.jerk = c.gravity_jerk;
+    }
+    step_ = c.step;
+    st_.pos = c.pos;
+    st_.vel = c.vel;
+    st_.spin = c.spin;
+    // The next step rebuilds the list around this history; forces sum over overlapping pairs in
+    // (i, j) order whatever the list holds besides, so the run continues bit for bit.
+    neighbours_.pairs = c.contacts;
+    std::sort(neighbours_.pairs.begin(), neighbours_.pairs.end(),
+              [](const auto& a, const auto& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+    neighbours_.valid = false;
+    impact_log_ = c.impacts;
+    counters_ = c.counters;
+  }
+
+  std::vector<ImpactEvent> drain_impacts() override {
+    std::vector<ImpactEvent> out;
+    out.swap(impact_log_);
+    return out;
+  }
+
   void gravity_field(Vec3Array& acc, Vec3Array& jerk) override {
     acc.setZero(st_.size(), 3);
     jerk.setZero(st_.size(), 3);
@@ -156,11 +211,17 @@ class Engine final : public Simulation {
     }
     ContactWork work;
     work.new_pending = &new_pending_;
+    work.impacts = &impact_log_;
     add_contact_forces(neighbours_, st_, p, v, w, box_, box_.offset(t), frame_.frame_spin(), omega0_sq_, restitution_,
                        friction_, stage, acc, dw_, work);
     counters_.contact_pair_evaluations += work.pair_evaluations;
     counters_.impacts += work.onsets;
-    counters_.max_overlap = std::max(counters_.max_overlap, work.max_overlap);
+    if (work.max_overlap > counters_.max_overlap) {
+      counters_.max_overlap = work.max_overlap;
+      counters_.max_overlap_i = work.max_overlap_i;
+      counters_.max_overlap_j = work.max_overlap_j;
+      counters_.max_overlap_step = step_;
+    }
     counters_.max_onset_speed = std::max(counters_.max_onset_speed, work.max_onset_speed);
   }
 
@@ -289,6 +350,7 @@ class Engine final : public Simulation {
   double omega0_sq_ = 0;
   Vec3Array ps_, vs_, ws_, acc1_, acc_, dw_, sum_v_, sum_a_, sum_w_;  // RK4 stage buffers, allocated once
   std::vector<std::size_t> new_pending_;  // neighbour-list pairs first met in the current trial stages
+  std::vector<ImpactEvent> impact_log_;   // onsets since the last drain_impacts()
 };
 
 }  // namespace ringsim

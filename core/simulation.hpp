@@ -4,12 +4,27 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
+#include "contacts.hpp"
 #include "counters.hpp"
 #include "scene.hpp"
 #include "state.hpp"
 
 namespace ringsim {
+
+// Everything a run needs to continue bit for bit: the particles, the contact history, the gravity
+// expansion in use and the counters. (Random numbers are only drawn for the initial conditions.)
+struct Checkpoint {
+  std::int64_t step = 0;
+  Vec3Array pos, vel, spin;
+  std::vector<ContactPair> contacts;  // pairs with history: active or pending
+  bool gravity_valid = false;         // false: refresh at the next step
+  double gravity_t0 = 0.0;            // s
+  Vec3Array gravity_acc, gravity_jerk;
+  std::vector<ImpactEvent> impacts;   // onsets not yet drained
+  Counters counters;
+};
 
 // Which terms probe_acceleration() includes.
 struct ForceTerms {
@@ -38,6 +53,12 @@ class Simulation {
   // Replaces positions, velocities and spins (N×3, SI) at the current time; particles outside the
   // box are replaced by their images. Contact history restarts and gravity is refreshed at once.
   virtual void set_state(const Vec3Array& pos, const Vec3Array& vel, const Vec3Array& spin) = 0;
+  virtual Checkpoint checkpoint() const = 0;
+  // Continues from a checkpoint of a simulation of the same scene; throws std::invalid_argument
+  // when its shapes do not fit.
+  virtual void restore(const Checkpoint& c) = 0;
+  // The contact onsets since the last call (pair, normal speed), oldest first.
+  virtual std::vector<ImpactEvent> drain_impacts() = 0;
   // Gravity acceleration (m s^-2) and jerk (m s^-3) at the current state (zero without gravity).
   virtual void gravity_field(Vec3Array& acc, Vec3Array& jerk) = 0;
 };

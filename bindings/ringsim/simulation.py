@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 
@@ -106,6 +108,20 @@ class Simulation:
             np.asarray(velocities, dtype=np.float64),
             None if spins is None else np.asarray(spins, dtype=np.float64),
         )
+
+    def checkpoint(self) -> dict[str, Any]:
+        """The full state to continue from, bit for bit: particles, contact history, gravity expansion,
+        undrained impact events and counters (NumPy arrays and numbers)."""
+        return dict(self._sim.checkpoint())
+
+    def restore(self, checkpoint: dict[str, Any]) -> None:
+        """Continues from :meth:`checkpoint` of a simulation of the same scene."""
+        self._sim.restore(checkpoint)
+
+    def drain_impacts(self) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32], FloatArray]:
+        """(i, j, normal approach speed in m/s) of the contact onsets since the last call."""
+        i, j, speed = self._sim.drain_impacts()
+        return i, j, speed
 
     def probe_acceleration(
         self, *, frame: bool = True, gravity: bool = True, contacts: bool = True

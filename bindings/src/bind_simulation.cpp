@@ -32,6 +32,9 @@ std::unique_ptr<Simulation> create(const SceneConfig& c, std::optional<Array> po
 
 py::dict counters_dict(const Counters& c) {
   py::dict d;
+  d["max_overlap_i"] = c.max_overlap_i;
+  d["max_overlap_j"] = c.max_overlap_j;
+  d["max_overlap_step"] = c.max_overlap_step;
   d["steps"] = c.steps;
   d["impacts"] = c.impacts;
   d["contact_pair_evaluations"] = c.contact_pair_evaluations;
@@ -43,6 +46,108 @@ py::dict counters_dict(const Counters& c) {
   d["max_onset_speed"] = c.max_onset_speed;
   d["wall_seconds"] = c.wall_seconds;
   return d;
+}
+
+Counters counters_from(const py::dict& d) {
+  Counters c;
+  auto i64 = [&](const char* k) { return d[k].cast<std::int64_t>(); };
+  auto f64 = [&](const char* k) { return d[k].cast<double>(); };
+  c.steps = i64("steps");
+  c.impacts = i64("impacts");
+  c.contact_pair_evaluations = i64("contact_pair_evaluations");
+  c.gravity_pair_evaluations = i64("gravity_pair_evaluations");
+  c.gravity_refreshes = i64("gravity_refreshes");
+  c.neighbour_rebuilds = i64("neighbour_rebuilds");
+  c.onset_splits = i64("onset_splits");
+  c.max_overlap = f64("max_overlap");
+  c.max_overlap_i = i64("max_overlap_i");
+  c.max_overlap_j = i64("max_overlap_j");
+  c.max_overlap_step = i64("max_overlap_step");
+  c.max_onset_speed = f64("max_onset_speed");
+  c.wall_seconds = f64("wall_seconds");
+  return c;
+}
+
+py::tuple impact_arrays(const std::vector<ImpactEvent>& events) {
+  const auto n = static_cast<py::ssize_t>(events.size());
+  py::array_t<std::uint32_t> i(n), j(n);
+  py::array_t<double> speed(n);
+  for (py::ssize_t k = 0; k < n; ++k) {
+    i.mutable_at(k) = events[static_cast<std::size_t>(k)].i;
+    j.mutable_at(k) = events[static_cast<std::size_t>(k)].j;
+    speed.mutable_at(k) = events[static_cast<std::size_t>(k)].speed;
+  }
+  return py::make_tuple(i, j, speed);
+}
+
+// A checkpoint as a dict of NumPy arrays and numbers (what the Python side stores).
+py::dict checkpoint_dict(const Checkpoint& c) {
+  py::dict d;
+  d["step"] = c.step;
+  d["positions"] = c.pos;
+  d["velocities"] = c.vel;
+  d["spins"] = c.spin;
+  const auto n = static_cast<py::ssize_t>(c.contacts.size());
+  py::array_t<std::uint32_t> pairs({n, static_cast<py::ssize_t>(2)});
+  py::array_t<double> gamma(n);
+  py::array_t<std::uint8_t> flags({n, static_cast<py::ssize_t>(2)});
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const auto& p = c.contacts[static_cast<std::size_t>(k)];
+    pairs.mutable_at(k, 0) = p.i;
+    pairs.mutable_at(k, 1) = p.j;
+    gamma.mutable_at(k) = p.gamma;
+    flags.mutable_at(k, 0) = p.active;
+    flags.mutable_at(k, 1) = p.pending;
+  }
+  d["contact_pairs"] = pairs;
+  d["contact_gamma"] = gamma;
+  d["contact_flags"] = flags;
+  d["gravity_valid"] = c.gravity_valid;
+  d["gravity_t0"] = c.gravity_t0;
+  d["gravity_acc"] = c.gravity_acc;
+  d["gravity_jerk"] = c.gravity_jerk;
+  const auto impacts = impact_arrays(c.impacts);
+  d["impact_i"] = impacts[0];
+  d["impact_j"] = impacts[1];
+  d["impact_speed"] = impacts[2];
+  d["counters"] = counters_dict(c.counters);
+  return d;
+}
+
+Checkpoint checkpoint_from(const py::dict& d) {
+  Checkpoint c;
+  c.step = d["step"].cast<std::int64_t>();
+  c.pos = d["positions"].cast<Vec3Array>();
+  c.vel = d["velocities"].cast<Vec3Array>();
+  c.spin = d["spins"].cast<Vec3Array>();
+  const auto pairs = d["contact_pairs"].cast<py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>>();
+  const auto gamma = d["contact_gamma"].cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
+  const auto flags = d["contact_flags"].cast<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>();
+  const auto n = gamma.size();
+  if (pairs.ndim() != 2 || pairs.shape(0) != n || pairs.shape(1) != 2 || flags.ndim() != 2 || flags.shape(0) != n ||
+      flags.shape(1) != 2)
+    throw std::invalid_argument("checkpoint contact arrays have inconsistent shapes");
+  for (py::ssize_t k = 0; k < n; ++k) {
+    ContactPair p;
+    p.i = pairs.at(k, 0);
+    p.j = pairs.at(k, 1);
+    p.gamma = gamma.at(k);
+    p.active = flags.at(k, 0) != 0;
+    p.pending = flags.at(k, 1) != 0;
+    c.contacts.push_back(p);
+  }
+  c.gravity_valid = d["gravity_valid"].cast<bool>();
+  c.gravity_t0 = d["gravity_t0"].cast<double>();
+  c.gravity_acc = d["gravity_acc"].cast<Vec3Array>();
+  c.gravity_jerk = d["gravity_jerk"].cast<Vec3Array>();
+  const auto ii = d["impact_i"].cast<py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>>();
+  const auto jj = d["impact_j"].cast<py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>>();
+  const auto sp = d["impact_speed"].cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
+  if (ii.size() != sp.size() || jj.size() != sp.size())
+    throw std::invalid_argument("checkpoint impact arrays have inconsistent lengths");
+  for (py::ssize_t k = 0; k < sp.size(); ++k) c.impacts.push_back({ii.at(k), jj.at(k), sp.at(k)});
+  c.counters = counters_from(d["counters"].cast<py::dict>());
+  return c;
 }
 
 // Long runs go in chunks without the GIL, checking for Ctrl-C between chunks.
@@ -83,6 +188,15 @@ void export_simulation(py::module_& m) {
       .def_property_readonly("counters", [](const Simulation& s) { return counters_dict(s.counters()); })
       .def_property_readonly("derived", [](const Simulation& s) { return derived_dict(s.setup()); })
       .def("energy", &Simulation::energy, "Energy integral (A.1), J.")
+      .def(
+          "checkpoint", [](const Simulation& s) { return checkpoint_dict(s.checkpoint()); },
+          "The full state to continue from (particles, contact history, gravity expansion, counters).")
+      .def(
+          "restore", [](Simulation& s, const py::dict& d) { s.restore(checkpoint_from(d)); }, py::arg("checkpoint"),
+          "Continues from checkpoint(); the same scene is required.")
+      .def(
+          "drain_impacts", [](Simulation& s) { return impact_arrays(s.drain_impacts()); },
+          "(i, j, normal speed m/s) of the contact onsets since the last call.")
       .def(
           "set_state",
           [](Simulation& s, const Vec3Array& pos, const Vec3Array& vel, std::optional<Vec3Array> spin) {
