@@ -6,6 +6,7 @@ import numpy as np
 import numpy.typing as npt
 
 __version__: str
+__git_commit__: str
 G: float
 SATURN_GM: float
 

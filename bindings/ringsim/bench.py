@@ -11,7 +11,7 @@ import statistics
 import time
 from typing import Any
 
-from .cli import cpu_model
+from .provenance import cpu_model
 from .scene import Friction, Gravity, Impacts, Scene, Sizes
 from .simulation import Simulation
 

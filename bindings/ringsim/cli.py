@@ -1,29 +1,19 @@
-"""Command line: ``ringsim simulate`` runs one scene and prints its derived quantities and cost;
-``ringsim bench`` measures what each effect costs."""
+"""Command line: ``ringsim run`` runs one scene to one netCDF file; ``ringsim simulate`` runs one scene and prints
+its derived quantities and cost; ``ringsim bench`` measures what each effect costs."""
 
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import json
-import platform
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any
 
+from .provenance import cpu_model
 from .scene import Scene
 
-
-def cpu_model() -> str:
-    """The CPU's model name (Linux), else what the platform module knows."""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or platform.machine()
+PRESETS: dict[str, Callable[[], Scene]] = {"standard": Scene.standard}
 
 
 def parse_value(text: str) -> Any:
@@ -34,30 +24,44 @@ def parse_value(text: str) -> Any:
         return text
 
 
-def apply_overrides(scene: Scene, assignments: Sequence[str]) -> Scene:
-    """Applies ``key=value`` overrides, dotted for groups (``friction.k_f=0.1``); unknown keys: ValueError."""
+def overrides(assignments: Sequence[str]) -> dict[str, Any]:
+    """``key=value`` strings (dotted keys for groups: ``friction.k_f=0.1``) as a mapping for Scene.with_values."""
+    values: dict[str, Any] = {}
     for assignment in assignments:
         key, sep, text = assignment.partition("=")
-        if not sep:
+        if not sep or not key.strip():
             raise ValueError(f"--set {assignment!r} is not allowed: must be key=value, e.g. a_km=140000")
-        *path, leaf = key.strip().split(".")
-        target: Any = scene
-        for part in path:
-            if not dataclasses.is_dataclass(target) or part not in {f.name for f in dataclasses.fields(target)}:
-                raise ValueError(f"unknown scene parameter {key!r}")
-            target = getattr(target, part)
-        if not dataclasses.is_dataclass(target) or leaf not in {f.name for f in dataclasses.fields(target)}:
-            raise ValueError(f"unknown scene parameter {key!r}")
-        if dataclasses.is_dataclass(getattr(target, leaf)):
-            raise ValueError(f"scene parameter {key!r} is a group: set one of its fields, e.g. {key}.<field>=...")
-        setattr(target, leaf, parse_value(text))  # types are checked when the scene reaches the core
-    return scene
+        values[key.strip()] = parse_value(text)
+    return values
+
+
+def load_scene(name: str, assignments: Sequence[str], seed: int | None = None) -> Scene:
+    """A preset by name or a YAML scene file, then the --set overrides and the seed."""
+    if name in PRESETS:
+        scene = PRESETS[name]()
+    elif Path(name).suffix in (".yaml", ".yml"):
+        import yaml
+
+        path = Path(name)
+        if not path.is_file():
+            raise ValueError(f"scene file {name} does not exist")
+        try:
+            data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
+        except yaml.YAMLError as err:
+            raise ValueError(f"scene file {name} is not valid YAML: {err}") from err
+        scene = Scene.from_dict(data)
+    else:
+        raise ValueError(f"unknown scene {name!r}: give a preset ({', '.join(PRESETS)}) or a .yaml scene file")
+    values = overrides(assignments)
+    if seed is not None:
+        values["seed"] = seed
+    return scene.with_values(values)
 
 
 def simulate(args: argparse.Namespace) -> int:
     from .simulation import Simulation
 
-    scene = apply_overrides(Scene.standard(), args.set)
+    scene = load_scene(args.scene, args.set, args.seed)
     derived = scene.derived  # validates before any work
     print(
         f"ringsim simulate: a = {scene.a_km:g} km, N = {scene.n_particles}, seed {scene.seed}, {args.orbits:g} orbits"
@@ -91,6 +95,32 @@ def simulate(args: argparse.Namespace) -> int:
     return 0
 
 
+def run_command(args: argparse.Namespace) -> int:
+    from .run import Progress, RunError, RunSettings, run
+
+    scene = load_scene(args.scene, args.set, args.seed)
+    settings = RunSettings(
+        orbits=args.orbits,
+        sample_every=args.sample_every,
+        snapshot_every=args.snapshot_every,
+        checkpoint_every=args.checkpoint_every,
+        discard=args.discard,
+        n_min=args.n_min,
+        link_fraction=args.link_fraction,
+        max_overlap=args.max_overlap,
+    )
+    try:
+        path = run(scene, args.output, settings, force=args.force, resume=args.resume, progress=Progress(args.orbits))
+    except RunError as err:
+        print(f"ringsim run: failed, no output written: {err}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("ringsim run: interrupted; continue with --resume from the last checkpoint", file=sys.stderr)
+        return 130
+    print(f"ringsim run: wrote {path}")
+    return 0
+
+
 def bench(args: argparse.Namespace) -> int:
     from .bench import effect_costs, format_table
 
@@ -105,14 +135,34 @@ def bench(args: argparse.Namespace) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="ringsim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("simulate", help="run the standard scene (with overrides) and print derived quantities and cost")
-    p.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a scene parameter, dotted for groups: a_km=140000, friction.k_f=0.1",
-    )
+
+    def scene_arguments(p: argparse.ArgumentParser) -> None:
+        p.add_argument("--scene", default="standard", help="a preset (standard) or a YAML scene file")
+        p.add_argument(
+            "--set",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+            help="override a scene parameter, dotted for groups: a_km=140000, friction.k_f=0.1",
+        )
+        p.add_argument("--seed", type=int, help="random seed of the initial conditions")
+
+    r = sub.add_parser("run", help="run one scene to one netCDF file, with checkpoints")
+    scene_arguments(r)
+    r.add_argument("--orbits", type=float, default=50.0, help="orbital periods to simulate (default 50)")
+    r.add_argument("-o", "--output", required=True, help="the netCDF file to write")
+    r.add_argument("--force", action="store_true", help="overwrite an existing output")
+    r.add_argument("--resume", action="store_true", help="continue from the checkpoint beside the output")
+    r.add_argument("--checkpoint-every", type=float, default=5.0, help="orbits between checkpoints, 0: none")
+    r.add_argument("--sample-every", type=float, default=0.1, help="orbits between diagnostics samples")
+    r.add_argument("--snapshot-every", type=float, default=2.0, help="orbits between particle snapshots")
+    r.add_argument("--discard", type=float, help="orbits the accretion analysis discards (default 10; 16 if tau<=0.1)")
+    r.add_argument("--n-min", type=int, default=20, help="members of a clump (default 20)")
+    r.add_argument("--link-fraction", type=float, default=0.05, help="clump link: gap < this × (r_i + r_j)")
+    r.add_argument("--max-overlap", type=float, default=0.1, help="stop when an overlap exceeds this × (r_i + r_j)")
+    r.set_defaults(run=run_command)
+    p = sub.add_parser("simulate", help="run a scene in memory and print its derived quantities and cost")
+    scene_arguments(p)
     p.add_argument("--orbits", type=float, default=1.0, help="orbital periods to simulate (default 1)")
     p.set_defaults(run=simulate)
     b = sub.add_parser("bench", help="cost of each effect (gravity, friction/spins, restitution law, sizes)")

@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import types
 import typing
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -88,6 +89,10 @@ class Scene:
         _fill(config, self, "")
         return config
 
+    def validate(self) -> None:
+        """Raises ValueError naming the first bad parameter (the core's checks, before any work)."""
+        _core.derive(self.to_core())
+
     @property
     def derived(self) -> dict[str, float]:
         """Ω (s^-1), period (s), L (m), Sigma (kg m^-2), r_p, r_p_extreme, lambda_cr (m), L_over_lambda_cr,
@@ -96,7 +101,47 @@ class Scene:
         return dict(_core.derive(self.to_core()))
 
     def as_dict(self) -> dict[str, Any]:
+        """Nested plain data (what a YAML scene file holds)."""
         return dataclasses.asdict(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> Scene:
+        """A scene from nested plain data, defaults for what is missing; unknown keys raise ValueError."""
+        return _build(cls, data, "")
+
+    def with_values(self, values: Mapping[str, Any]) -> Scene:
+        """A copy with parameters set by dotted keys (``{"a_km": 140000, "friction.k_f": 0.1}``); unknown keys and
+        groups given a plain value raise ValueError."""
+        data = self.as_dict()
+        for key, value in values.items():
+            *path, leaf = key.split(".")
+            target = data
+            for part in path:
+                if not isinstance(target.get(part), dict):
+                    raise ValueError(f"unknown scene parameter '{key}'")
+                target = target[part]
+            if leaf not in target:
+                raise ValueError(f"unknown scene parameter '{key}'")
+            if isinstance(target[leaf], dict):
+                raise ValueError(f"scene parameter '{key}' is a group: set one of its fields, e.g. '{key}.<field>'")
+            target[leaf] = value
+        return Scene.from_dict(data)
+
+
+def _build(kind: type, data: Mapping[str, Any], prefix: str) -> Any:
+    if not isinstance(data, Mapping):
+        raise ValueError(f"scene group '{prefix.rstrip('.') or 'scene'}' must be a mapping, got {data!r}")
+    names = {f.name: f for f in dataclasses.fields(kind)}
+    unknown = sorted(set(data) - set(names))
+    if unknown:
+        allowed = ", ".join(names)
+        raise ValueError(f"unknown scene parameter '{prefix}{unknown[0]}': allowed here are {allowed}")
+    hints = typing.get_type_hints(kind)
+    values = {}
+    for name, value in data.items():
+        sub = hints[name]
+        values[name] = _build(sub, value, f"{prefix}{name}.") if dataclasses.is_dataclass(sub) else value
+    return kind(**values)
 
 
 def _accepts(kind: Any, value: Any) -> bool:
