@@ -307,7 +307,7 @@ class Engine final : public Simulation {
     return std::numeric_limits<double>::infinity();
   }
 
-  // Earliest first touch among the newly met pairs, from their motion at t to second order
+  // Earliest first touch among the newly met damped pairs, from their motion at t to second order
   // (R0 + V0 s + A0 s²/2, A0 without their own contact force); +inf if none lies past the
   // first onset_accept·dt of the piece (a touch that close to its start costs nothing to take).
   double earliest_onset(double t, double h) const {
@@ -315,6 +315,7 @@ class Engine final : public Simulation {
     double earliest = std::numeric_limits<double>::infinity();
     for (auto k : new_pending_) {
       const auto& p = neighbours_.pairs[k];
+      if (p.gamma == 0.0) continue;  // an elastic contact's force starts at zero: nothing jumps
       double dx = st_.pos(p.i, 0) - st_.pos(p.j, 0), dy = st_.pos(p.i, 1) - st_.pos(p.j, 1);
       double dvy = st_.vel(p.i, 1) - st_.vel(p.j, 1);
       box_.nearest(sh, dx, dy, dvy);

@@ -110,7 +110,7 @@ class Sampler:
 
     def sample(self, sim: Simulation, discard: float) -> None:
         s = self.settings
-        t = sim.orbits
+        t = orbits_of(sim)
         box = Box.of(sim)
         pos, vel, radii, masses = sim.positions, sim.velocities, sim.radii, sim.masses
         d = sim.derived
@@ -163,7 +163,7 @@ class Sampler:
                 self.add(f"{key}_by_size", by_size[key])
 
     def snapshot(self, sim: Simulation) -> None:
-        self.snapshots.setdefault("snapshot_time", []).append(sim.orbits)
+        self.snapshots.setdefault("snapshot_time", []).append(orbits_of(sim))
         self.snapshots.setdefault("positions", []).append(sim.positions.copy())
         self.snapshots.setdefault("velocities", []).append(sim.velocities.copy())
         if self.scene.friction.enabled:
@@ -187,6 +187,12 @@ class Sampler:
         if "impact_sum_sq" in arrays:
             self.impact_sum_sq, self.impact_count = arrays["impact_sum_sq"], arrays["impact_count"]
         self.last_impacts, self.last_time = int(arrays["last"][0]), float(arrays["last"][1])
+
+
+def orbits_of(sim: Simulation) -> float:
+    """Simulated time in orbits, rounded to 1e-9 so that sample times read as the multiples they are (0.5, not
+    0.49999999999999994); the state itself is at the exact step."""
+    return round(sim.orbits, 9)
 
 
 AGGREGATE_KEYS = ("n_members", "mass_fraction", "spin_z_over_omega", "a", "b_over_a", "c_over_a", "long_axis_angle_deg")
