@@ -618,6 +618,27 @@ def test_accretion_summary_short_and_long_clumps():
     assert s["aggregate_time_fraction"] == pytest.approx(81 / 141, abs=1e-15)
 
 
+def test_accretion_summary_tells_aggregates_from_wakes():
+    """A wake-like group that is always there but exchanges a tenth of its 40 members every 0.1 orbit keeps a
+    step-to-step overlap of 90 % (a track following it lasts the whole run), yet after 0.6 orbit fewer than half of
+    any sample's members are still in it: no aggregate by any method. The same group with fixed members is one."""
+    times = np.arange(301) * 0.1
+    n = 400
+    drifting = np.full((len(times), n), -1)
+    fixed = np.full((len(times), n), -1)
+    for k in range(len(times)):
+        drifting[k, (np.arange(40) + 4 * k) % n] = 0
+        fixed[k, :40] = 0
+    hq, imp = 0.9 - 0.001 * times, 0.37 * times
+    assert max(tr.duration for tr in D.track_clumps(drifting, times)) == pytest.approx(30.0)
+    life, _ = D.clump_survival(drifting, times)
+    assert life.max() == pytest.approx(0.5, abs=1e-9)  # 40 - 4·5 = 20 kept at 0.5 orbit, 16 < 20 at 0.6
+    s = D.accretion_summary(times, drifting, hq, imp, discard=10.0)
+    assert (s["accreted_2"], s["aggregate_time_fraction"], s["T_acc"]) == (0.0, 0.0, math.inf)
+    s = D.accretion_summary(times, fixed, hq, imp, discard=10.0)
+    assert (s["accreted_2"], s["accreted_8"], s["aggregate_time_fraction"], s["T_acc"]) == (1.0, 1.0, 1.0, 0.0)
+
+
 def test_accretion_summary_without_clumps_or_samples():
     """No clumps: T_acc = N_acc = inf, no accretion, fraction 0; a run shorter than the discard: mean_H_q and the
     fraction are NaN."""

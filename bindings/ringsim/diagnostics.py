@@ -594,6 +594,42 @@ def track_clumps(labels: npt.ArrayLike, times: npt.ArrayLike, overlap: float = 0
     ]
 
 
+def clump_survival(
+    labels: npt.ArrayLike, times: npt.ArrayLike, n_min: int = 20, keep: float = 0.5, horizon: float = 8.0
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int64]]:
+    """How long a clump keeps its particles: for each sample k, the longest time (orbits, up to `horizon`) for
+    which some clump at k keeps at least max(n_min, keep × its size) of its members together in one clump at every
+    later sample; and the sample index where that ends. (survival (T,), end (T,); 0 and k where no clump.)
+
+    This is what tells an aggregate from a wake: both are dense groups in contact, but a wake exchanges its
+    particles within about an orbit, while an aggregate keeps them; following tracks by a step-to-step overlap
+    alone would let a track drift through successive wakes."""
+    lab = np.asarray(labels, dtype=np.int64)
+    t = np.asarray(times, dtype=np.float64)
+    survival = np.zeros(len(t))
+    end = np.arange(len(t), dtype=np.int64)
+    for k in range(len(t)):
+        for c in np.unique(lab[k][lab[k] >= 0]):
+            core = np.flatnonzero(lab[k] == c)
+            need = max(n_min, keep * len(core))
+            last = k
+            for k2 in range(k + 1, len(t)):
+                held = lab[k2, core]
+                held = held[held >= 0]
+                if len(held) < need:
+                    break
+                values, counts = np.unique(held, return_counts=True)
+                if counts.max() < need:
+                    break
+                core = core[lab[k2, core] == values[counts.argmax()]]
+                last = k2
+                if t[last] - t[k] >= horizon - _TIME_TOLERANCE:
+                    break
+            if t[last] - t[k] > survival[k]:
+                survival[k], end[k] = t[last] - t[k], last
+    return survival, end
+
+
 def accretion_summary(
     times: npt.ArrayLike,
     labels: npt.ArrayLike,
@@ -601,39 +637,37 @@ def accretion_summary(
     impacts_per_particle: npt.ArrayLike,
     discard: float,
     survival: tuple[float, float] = (2.0, 8.0),
+    n_min: int = 20,
 ) -> dict[str, float]:
     """The accretion measures of Section 3 for one run, from samples at `times` (T,) in orbits.
 
     labels (T, N) clump labels; h_q (T,) the default Renyi entropy; impacts_per_particle (T,) cumulative impacts
-    per particle; discard (orbits) the discarded start. Tracks from :func:`track_clumps`. Returns
-    "accreted_<s>" for s in survival (keys "accreted_2", "accreted_8" by default; 1.0 or 0.0): some track lives
-    ≥ s orbits within t ≥ discard, i.e. end - max(start, discard) ≥ s (method 1);
-    "aggregate_time_fraction": fraction of the samples with t ≥ discard at which a clump of a track of total
-    duration ≥ survival[0] is present (method 2; NaN without such samples); "mean_H_q": mean h_q over those samples
-    (method 3; NaN without samples); "T_acc" (orbits from t = 0, discard not applied): start of the first track of
-    duration ≥ survival[0] (inf if none), "N_acc": impacts per particle at that sample (inf if none).
+    per particle; discard (orbits) the discarded start. An aggregate is a clump that keeps at least half of its
+    members (and n_min) together for survival[0] orbits (:func:`clump_survival`). Returns
+    "accreted_<s>" for s in survival ("accreted_2", "accreted_8"; 1.0 or 0.0): a clump seen at t ≥ discard keeps
+    its members ≥ s orbits (method 1); "aggregate_time_fraction": fraction of the samples with t ≥ discard covered
+    by such aggregates of ≥ survival[0] orbits (method 2; NaN without samples); "mean_H_q": mean h_q over those
+    samples (method 3; NaN without samples); "T_acc" (orbits from t = 0, discard not applied): the first sample of
+    the first aggregate (inf if none), "N_acc": impacts per particle at that sample (inf if none).
     Durations are compared with a slack of 1e-9 orbits for the rounding of sample times."""
     t = np.asarray(times, dtype=np.float64)
-    lab = np.asarray(labels, dtype=np.int64)
     hq = np.asarray(h_q, dtype=np.float64)
     imp = np.asarray(impacts_per_particle, dtype=np.float64)
-    tracks = track_clumps(lab, t)
+    life, end = clump_survival(labels, t, n_min, horizon=max(survival))
+    post = t >= discard - _TIME_TOLERANCE
     out: dict[str, float] = {}
     for s in survival:
-        alive = any(tr.end - max(tr.start, discard) >= s - _TIME_TOLERANCE for tr in tracks)
-        out[f"accreted_{s:g}"] = 1.0 if alive else 0.0
-    lasting = [tr for tr in tracks if tr.duration >= survival[0] - _TIME_TOLERANCE]
-    post = t >= discard - _TIME_TOLERANCE
+        out[f"accreted_{s:g}"] = 1.0 if np.any(life[post] >= s - _TIME_TOLERANCE) else 0.0
+    lasting = np.flatnonzero(life >= survival[0] - _TIME_TOLERANCE)
     present = np.zeros(len(t), bool)
-    for tr in lasting:
-        present[tr.samples] = True
+    for k in lasting:
+        present[k : end[k] + 1] = True
     n_post = int(post.sum())
     out["aggregate_time_fraction"] = float(present[post].sum()) / n_post if n_post else math.nan
     out["mean_H_q"] = float(np.mean(hq[post])) if n_post else math.nan
-    if lasting:
-        first = min(lasting, key=lambda tr: tr.start)
-        out["T_acc"] = first.start
-        out["N_acc"] = float(imp[first.samples[0]])
+    if len(lasting):
+        out["T_acc"] = float(t[lasting[0]])
+        out["N_acc"] = float(imp[lasting[0]])
     else:
         out["T_acc"] = math.inf
         out["N_acc"] = math.inf

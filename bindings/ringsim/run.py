@@ -361,6 +361,7 @@ def build_dataset(sim: Simulation, sampler: Sampler, settings: RunSettings, wall
         np.asarray(rec["H_q"], float),
         np.asarray(rec["impacts_per_particle"], float),
         discard,
+        n_min=settings.n_min,
     )
     for name, (units, long_name) in RESULTS.items():
         data[name] = ((), float(summary[name]), {"units": units, "long_name": long_name})
