@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 from scipy import stats
+from two_body import peak_overlap
 
 import ringsim
 from ringsim import Friction, Gravity, Impacts, Scene, Simulation, Sizes
@@ -90,14 +91,6 @@ def test_same_seed_is_bit_identical_and_other_seed_differs() -> None:
     assert not np.allclose(runs[0], runs[2])
 
 
-def free_impact_peak_overlap(v_n: float, g: float, omega0: float) -> float:
-    """Deepest overlap (m) of a free impact at normal speed v_n of the clipped dashpot with damping ratio g < 1:
-    ξ(t) = v_n e^(-gω0t) sin(wω0t)/(wω0), w = sqrt(1 - g²), deepest where ξ' = 0, at tan(wω0t) = w/g."""
-    w = math.sqrt(1.0 - g * g)
-    t = math.atan2(w, g) / w
-    return v_n / omega0 * math.exp(-g * t) * math.sin(w * t) / w
-
-
 def test_a_standard_orbit_keeps_overlaps_to_the_impact_response() -> None:
     """The paper's standard case for one orbit at 130 000 km: the deepest overlap is the spring's response to the
     fastest impact (a free impact at that speed, within 10 %), so nothing sinks in or is caught late, and stays
@@ -114,7 +107,7 @@ def test_a_standard_orbit_keeps_overlaps_to_the_impact_response() -> None:
     assert c["impacts"] > 500
     v = c["max_onset_speed"]
     g = ringsim.damping_for_restitution(ringsim.bridges_eps(v))
-    peak = free_impact_peak_overlap(v, g, sim.derived["omega0"]) / 2.0
+    peak = peak_overlap(g) * v / sim.derived["omega0"] / 2.0  # ξ_max/(r_i + r_j), r_i + r_j = 2 m
     assert 0.9 * peak <= c["max_overlap"] <= 1.1 * peak
     assert c["max_overlap"] < 0.03
     assert np.isfinite(sim.positions).all()
