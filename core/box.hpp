@@ -40,19 +40,17 @@ struct ShearingBox {
 
   // Replace particles that left the box by their images inside it (an exact symmetry of
   // Hill's equations, so it may happen between any two steps).
+  // A particle that crossed n boxes at once (only absurd speeds do) takes n image shifts.
   void wrap(ParticleState& st, double t) const {
     const double s = offset(t);
     for (Eigen::Index i = 0; i < st.size(); ++i) {
       double& x = st.pos(i, 0);
       double& y = st.pos(i, 1);
-      if (x >= half) {
-        x -= L;
-        y += s;
-        st.vel(i, 1) += shear_velocity;
-      } else if (x < -half) {
-        x += L;
-        y -= s;
-        st.vel(i, 1) -= shear_velocity;
+      if (x >= half || x < -half) {
+        const double n = std::floor((x + half) / L);
+        x -= n * L;
+        y += n * s;
+        st.vel(i, 1) += n * shear_velocity;
       }
       y -= L * std::floor((y + half) / L);
     }

@@ -182,6 +182,7 @@ class Engine final : public Simulation {
 
   void ensure_neighbours() {
     if (!neighbours_.valid) {
+      check_finite();  // the cell grid needs finite coordinates
       neighbours_.rebuild(st_, box_, time());
       ++counters_.neighbour_rebuilds;
     }
@@ -234,7 +235,10 @@ class Engine final : public Simulation {
     const double h = setup_.dt;
     double t = time();
     if constexpr (Gravity::enabled)
-      if (gravity_stale_ || step_ % setup_.steps_per_gravity == 0) refresh_gravity(t);
+      if (gravity_stale_ || step_ % setup_.steps_per_gravity == 0) {
+        check_finite();  // before one bad particle spreads NaN to all through the pair sum
+        refresh_gravity(t);
+      }
     ensure_neighbours();
     double left = h;
     for (int split = 0;; ++split) {

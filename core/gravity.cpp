@@ -115,7 +115,7 @@ double gravity_potential(const ParticleState& st, const ShearingBox& box, double
       const double dz = st.pos(i, 2) - st.pos(j, 2);
       box.nearest(s, dx, dy, dvy);
       const double r2 = dx * dx + dy * dy + dz * dz;
-      if (r2 >= r_grav * r_grav) continue;
+      if (!(r2 < r_grav * r_grav)) continue;
       const double reach = st.radius(i) + st.radius(j), gmm = units::G * st.mass(i) * st.mass(j);
       energy -= r2 < reach * reach ? gmm * (3.0 * reach * reach - r2) / (2.0 * reach * reach * reach) : gmm / std::sqrt(r2);
     }

@@ -487,3 +487,20 @@ def test_neighbour_list_misses_no_contact():
         assert np.abs(acc - ref).max() <= 1e-12 * np.abs(ref).max() + floor
     assert sim.step == total_steps
     assert touching > 100 and across > 0  # the check saw many contacts, some through the sheared boundary
+
+
+def test_a_particle_crossing_several_boxes_in_one_step_stays_in_the_box():
+    """A (physically absurd) particle that crosses the box several times within one step is wrapped by as many
+    images, not one: in free space it stays on its straight line modulo L (to rounding of x·1e-15), inside the box,
+    while a naive single-image wrap would let it leave the box for good."""
+    scene = Scene(n_particles=2, frame="inertial", tau=1e-3, gravity=Gravity(enabled=False))
+    L, dt = scene.derived["L"], scene.derived["dt"]
+    v = 7.37 * L / dt  # 7.37 boxes per step (ends 0.85 L from the start, away from the edges)
+    sim = Simulation(
+        scene, positions=[[0.0, 0.0, 0.0], [10.0, 10.0, 0.0]], velocities=[[v, 0, 0], [0, 0, 0]], radii=[1, 1]
+    )
+    sim.advance(5)
+    x = sim.positions[0, 0]
+    assert -L / 2 <= x < L / 2
+    expected = (v * 5 * dt + L / 2) % L - L / 2
+    assert abs(x - expected) <= 1e-12 * v * 5 * dt
