@@ -83,16 +83,18 @@ def packed_aggregate(
     masses, so it does not change the returned arrays (it is checked to be positive and keeps the call in step
     with the scene it is meant for). spacing: nearest-neighbour centre distance in diameters 2 r; 1.0 puts the
     neighbours exactly in touch (widened by 1e-9 so that rounding never makes an overlap), a value slightly
-    below 1 (e.g. 0.999) compresses the contacts by (1 - spacing) 2 r, near the residual overlap that
-    self-gravity sets in a settled aggregate (eq. 29 scaled by (D_clump/r)²), so the aggregate starts close to
-    equilibrium instead of falling in and ringing. The core's constructor refuses overlapping particles:
-    build the simulation with spacing 1 and pass the compressed arrays to ``sim.set_state`` (same time,
-    same velocities), which takes them. shape: relative semi-axes (x, y, z) of the ellipsoid holding the
-    aggregate, e.g. (1.3, 1.0, 0.9) for a radially elongated body; only ratios matter. centre: m, the centre
-    of mass; it may lie anywhere (near or across x = ±L/2 too): pass the result through :func:`into_box` before
-    the core's constructor. spin_z_over_omega: the body's inertial spin ω_z/Ω; 1 is synchronous rotation, no
-    rotation in the rotating frame. common_velocity: m/s, added to every member. lattice: "fcc" (cubic axes
-    along x, y, z) or "hcp" (close-packed layers in the x-y plane).
+    below 1 (e.g. 0.999) compresses the contacts by (1 - spacing) 2 r, which can start the aggregate near the
+    residual overlap that self-gravity sets (eq. 29, raised by the weight of the body above a contact) instead
+    of letting it fall in by that much. Match it to the settled overlap: a body of 48 spheres at 180 000 km
+    (ω0/Ω = 400) settles at 3.3e-4 of 2 r, so 0.999 over-compresses it and it rebounds. The core's constructor
+    refuses overlapping particles: build the simulation with spacing 1 and pass the compressed arrays to
+    ``sim.set_state`` (same time, same velocities), which takes them. shape: relative semi-axes (x, y, z) of
+    the ellipsoid holding the aggregate, e.g. (1.3, 1.0, 0.9) for a radially elongated body; only ratios
+    matter. centre: m, the centre of mass; it may lie anywhere (near or across x = ±L/2 too): pass the result
+    through :func:`into_box` before the core's constructor. spin_z_over_omega: the body's inertial spin ω_z/Ω;
+    1 is synchronous rotation, no rotation in the rotating frame. common_velocity: m/s, added to every member
+    (a uniform vx = Ω A gives the whole body a radial epicycle of amplitude A). lattice: "fcc" (cubic axes
+    along x, y, z) or "hcp" (close-packed layers in the x-y plane), before the alignment turn below.
 
     The members are the n lattice sites nearest the centre in the ellipsoidal metric Σ_k (x_k/shape_k)²
     (ties broken deterministically), translated so that their mean is `centre` and, for an anisotropic `shape`,
@@ -138,7 +140,7 @@ def packed_aggregate(
         # shell are not symmetric): turn the body so its second-moment axes lie along x, y, z, ordered like
         # `shape` (the longest along the largest entry). An aggregate elongated along x then starts at the
         # radial alignment, with no libration from a tilt.
-        lam, vec = np.linalg.eigh(chosen.T @ chosen)  # ascending
+        _, vec = np.linalg.eigh(chosen.T @ chosen)  # eigenvalues ascending
         target = np.argsort(np.argsort(shp, kind="stable"), kind="stable")  # rank of each axis of `shape`
         rot = vec[:, target]  # column k: the principal axis to put along axis k
         if np.linalg.det(rot) < 0.0:
