@@ -32,9 +32,6 @@ std::unique_ptr<Simulation> create(const SceneConfig& c, std::optional<Array> po
 
 py::dict counters_dict(const Counters& c) {
   py::dict d;
-  d["max_overlap_i"] = c.max_overlap_i;
-  d["max_overlap_j"] = c.max_overlap_j;
-  d["max_overlap_step"] = c.max_overlap_step;
   d["steps"] = c.steps;
   d["impacts"] = c.impacts;
   d["contact_pair_evaluations"] = c.contact_pair_evaluations;
@@ -43,6 +40,9 @@ py::dict counters_dict(const Counters& c) {
   d["neighbour_rebuilds"] = c.neighbour_rebuilds;
   d["onset_splits"] = c.onset_splits;
   d["max_overlap"] = c.max_overlap;
+  d["max_overlap_i"] = c.max_overlap_i;
+  d["max_overlap_j"] = c.max_overlap_j;
+  d["max_overlap_step"] = c.max_overlap_step;
   d["max_onset_speed"] = c.max_onset_speed;
   d["wall_seconds"] = c.wall_seconds;
   return d;
