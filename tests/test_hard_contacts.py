@@ -550,5 +550,5 @@ def test_mass_ratio_preset_short_run() -> None:
     # Measured (seeds 0-2): xi/bridges_peak(v_pair) = 0.93-0.997; xi/r_small = 0.13-0.16 (0.128 here).
     assert xi / r_small <= 1.02 * bridges_peak(v_pair, d["omega0"]) / r_small
     assert xi <= 1.02 * bridges_peak(c["max_onset_speed"], d["omega0"])  # and by the fastest onset of all
-    assert c["max_overlap"] < 0.1  # inside the run driver's default --max-overlap (0.1 of r_i + r_j)
+    assert c["max_overlap"] < 0.1  # this early in the run; the run driver stops only beyond 0.25 of r_i + r_j
     assert c["impacts"] > 200  # the run did collide (measured 563)

@@ -405,7 +405,7 @@ def test_dense_packing_preset_for_five_orbits() -> None:
     """The preset config/scenes/dense_packing.yaml (N = 500, τ = 0.75, R_grav = 21 m) for 5 orbits, with all the
     checks of the default N = 200 run (overlaps, energy budget, dispersion, contacts). The fastest impacts of
     the 500-particle collapse reach ~80 rΩ, whose free-impact peak is 5.6 % of r_i + r_j (measured 5.4 %), so
-    the absolute bound is the run driver's validity limit RunSettings().max_overlap = 0.1."""
+    the absolute bound is the run driver's validity limit RunSettings().max_overlap (0.25)."""
     scene = Scene.from_dict(yaml.safe_load(PRESET.read_text(encoding="utf-8")))
     assert scene == Scene.standard(tau=0.75, gravity=Gravity(r_grav=21.0))
     long_run = simulate_dense(scene, 5.0)

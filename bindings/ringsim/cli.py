@@ -159,7 +159,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     r.add_argument("--discard", type=float, help="orbits the accretion analysis discards (default 10; 16 if tau<=0.1)")
     r.add_argument("--n-min", type=int, default=20, help="members of a clump (default 20)")
     r.add_argument("--link-fraction", type=float, default=0.05, help="clump link: gap < this × (r_i + r_j)")
-    r.add_argument("--max-overlap", type=float, default=0.1, help="stop when an overlap exceeds this × (r_i + r_j)")
+    r.add_argument("--max-overlap", type=float, default=0.25, help="stop when an overlap exceeds this × (r_i + r_j)")
     r.set_defaults(run=run_command)
     p = sub.add_parser("simulate", help="run a scene in memory and print its derived quantities and cost")
     scene_arguments(p)

@@ -43,7 +43,10 @@ class RunSettings:
     discard: float | None = None  # start discarded by the accretion analysis; None: 10 (16 for tau <= 0.1)
     n_min: int = 20  # members for a clump
     link_fraction: float = 0.05  # clump link: gap < link_fraction (r_i + r_j)
-    max_overlap: float = 0.1  # a run stops when ξ/(r_i + r_j) exceeds this (the linear spring model breaks down)
+    # A run stops when ξ/(r_i + r_j) exceeds this: beyond it the centres are so close that the linear spring no
+    # longer models an impact. The paper's size distribution at ω0/Ω = 400 reaches 0.13 for its fastest impacts
+    # between small particles, so the bound leaves room for that.
+    max_overlap: float = 0.25
     renyi_grids: tuple[int, ...] = (4, 6, 8, 10, 16, 32)  # m_x = m_y stored for every sample (Fig. 4)
     renyi_q: tuple[float, ...] = (2.0, 3.0, 5.0, 10.0)
 
