@@ -52,7 +52,7 @@ class Engine final : public Simulation {
         restitution_(restitution),
         friction_(friction) {
     const auto n = st_.size();
-    for (auto* a : {&ps_, &vs_, &ws_, &acc1_, &acc_, &dw_, &sum_v_, &sum_a_, &sum_w_}) a->setZero(n, 3);
+    for (auto* a : {&ps_, &vs_, &ws_, &acc1_, &acc_, &dw_, &dw1_, &sum_v_, &sum_a_, &sum_w_}) a->setZero(n, 3);
     neighbours_.skin = 0.5 * st_.radius.mean();
     neighbours_.reach_max = 2.0 * st_.radius.maxCoeff() + neighbours_.skin;
     omega0_sq_ = setup_.omega0 * setup_.omega0;
@@ -245,7 +245,7 @@ class Engine final : public Simulation {
       const double onset = rk4(t, left, Stage::trial, split < max_onset_splits);
       if (!(onset < left)) break;
       const double piece = std::min(onset + onset_margin * h, left);
-      rk4(t, piece, Stage::pre_onset, false);
+      rk4(t, piece, Stage::pre_onset, false, true);  // the state at t is the one rk4 just evaluated
       t += piece;
       left -= piece;
       ++counters_.onset_splits;
@@ -257,19 +257,28 @@ class Engine final : public Simulation {
     neighbours_.advance(st_, frame_.shear_rate(), h, time());
   }
 
-  // RK4 over [t, t + h] with `stage` for stages 2-4. With `locate`, a contact first met in the
-  // trial stages makes it return the time (from t) of the earliest such touch and leave the state
-  // as it was; otherwise the state is advanced and it returns +inf.
-  double rk4(double t, double h, Stage stage, bool locate) {
+  // RK4 over [t, t + h] with `stage` for stages 2-4. With `locate`, a damped contact predicted
+  // from the pairs' motion at t, or first met in the trial stages, makes it return the time (from
+  // t) of the earliest such touch and leave the state as it was; otherwise the state is advanced
+  // and it returns +inf. `reuse_first`: the state has not changed since the last call evaluated
+  // it, so its first stage (acc1_, dw1_) is taken as it is.
+  double rk4(double t, double h, Stage stage, bool locate, bool reuse_first = false) {
     new_pending_.clear();
-    evaluate(st_.pos, st_.vel, st_.spin, t, Stage::commit, acc1_);
+    if (!reuse_first) {
+      evaluate(st_.pos, st_.vel, st_.spin, t, Stage::commit, acc1_);
+      if constexpr (Friction::spins) dw1_ = dw_;
+    }
+    if (locate) {
+      const double predicted = predicted_onset(t, h);
+      if (predicted < h) return predicted;  // three stages saved on the way to the split
+    }
     sum_v_ = st_.vel;
     sum_a_ = acc1_;
     ps_ = st_.pos + (0.5 * h) * st_.vel;
     vs_ = st_.vel + (0.5 * h) * acc1_;
     if constexpr (Friction::spins) {
-      sum_w_ = dw_;
-      ws_ = st_.spin + (0.5 * h) * dw_;
+      sum_w_ = dw1_;
+      ws_ = st_.spin + (0.5 * h) * dw1_;
     }
 
     evaluate(ps_, vs_, ws_, t + 0.5 * h, stage, acc_);
@@ -332,6 +341,35 @@ class Engine final : public Simulation {
     return earliest > onset_accept * setup_.dt ? earliest : std::numeric_limits<double>::infinity();
   }
 
+  // Earliest damped first touch within h among the pairs not in contact at t, from their motion
+  // to second order with the first-stage accelerations (what earliest_onset uses once the trial
+  // stages have met the overlap). A pair whose gap exceeds what |V0| h + |A0| h²/2 can close is
+  // skipped at once. A touch below v_c (elastic, γ = 0) needs no split; +inf if none lies past
+  // the first onset_accept·dt.
+  double predicted_onset(double t, double h) const {
+    const double sh = box_.offset(t);
+    double earliest = std::numeric_limits<double>::infinity();
+    for (const auto& p : neighbours_.pairs) {
+      if (p.active) continue;
+      double dx = st_.pos(p.i, 0) - st_.pos(p.j, 0), dy = st_.pos(p.i, 1) - st_.pos(p.j, 1);
+      double dvy = st_.vel(p.i, 1) - st_.vel(p.j, 1);
+      box_.nearest(sh, dx, dy, dvy);
+      const Vec3 r0(dx, dy, st_.pos(p.i, 2) - st_.pos(p.j, 2));
+      const Vec3 v0(st_.vel(p.i, 0) - st_.vel(p.j, 0), dvy, st_.vel(p.i, 2) - st_.vel(p.j, 2));
+      const Vec3 a0 = (acc1_.row(p.i) - acc1_.row(p.j)).transpose();
+      const double reach = st_.radius(p.i) + st_.radius(p.j);
+      const double horizon = std::min(h, earliest);
+      if (r0.norm() - reach > v0.norm() * horizon + 0.5 * a0.norm() * horizon * horizon) continue;
+      const double s = first_touch(r0, v0, a0, reach, horizon);
+      if (!(s < earliest)) continue;
+      const Vec3 r = r0 + s * v0 + (0.5 * s * s) * a0;
+      const double vn = (v0 + s * a0).dot(r) / r.norm();
+      if (restitution_.gamma_at_onset(-vn) == 0.0) continue;
+      earliest = s;
+    }
+    return earliest > onset_accept * setup_.dt ? earliest : std::numeric_limits<double>::infinity();
+  }
+
   void check_finite() const {
     for (Eigen::Index i = 0; i < st_.size(); ++i)
       if (!st_.pos.row(i).allFinite() || !st_.vel.row(i).allFinite() || !st_.spin.row(i).allFinite())
@@ -353,7 +391,7 @@ class Engine final : public Simulation {
   std::int64_t step_ = 0;
   bool gravity_stale_ = true;  // refresh at the next step whatever its index
   double omega0_sq_ = 0;
-  Vec3Array ps_, vs_, ws_, acc1_, acc_, dw_, sum_v_, sum_a_, sum_w_;  // RK4 stage buffers, allocated once
+  Vec3Array ps_, vs_, ws_, acc1_, acc_, dw_, dw1_, sum_v_, sum_a_, sum_w_;  // RK4 stage buffers, allocated once
   std::vector<std::size_t> new_pending_;  // neighbour-list pairs first met in the current trial stages
   std::vector<ImpactEvent> impact_log_;   // onsets since the last drain_impacts()
 };

@@ -12,6 +12,9 @@ def pytest_addoption(parser: pytest.Parser) -> None:
 
 def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line("markers", "long: a paper-length run, only with --long")
+    config.addinivalue_line(
+        "markers", "workflow: runs Snakemake on the workflow (dry runs, the smoke survey end to end); run by default"
+    )
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:

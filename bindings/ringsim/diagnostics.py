@@ -70,11 +70,14 @@ class Box:
     def of(cls, sim: Simulation) -> Box:
         """The box of a simulation at its current time (same offset as the core's ShearingBox::offset)."""
         d = sim.derived
-        L, omega = float(d["L"]), float(d["Omega"])
-        shear = sim.scene.frame == "hill"
+        return cls.at(float(d["L"]), float(d["Omega"]), sim.time, sim.scene.frame == "hill")
+
+    @classmethod
+    def at(cls, L: float, omega: float, time: float, shear: bool = True) -> Box:
+        """The box of side L (m) and orbital frequency omega (s⁻¹) at `time` (s), e.g. of a stored snapshot."""
         s = 0.0
         if shear:
-            s = math.fmod(1.5 * omega * L * sim.time, L)
+            s = math.fmod(1.5 * omega * L * time, L)
             if s >= 0.5 * L:
                 s -= L
             if s < -0.5 * L:
@@ -306,6 +309,14 @@ def local_dispersion(positions: npt.ArrayLike, velocities: npt.ArrayLike, box: B
     image-consistent by construction; u = v without shear). c_local = sqrt(mean over all i and group members of
     |u - ū_group|²), 3-D like c_total. Uncorrelated noise of σ per axis gives σ sqrt(3 k/(k + 1)); a pure shear
     flow gives 0. Needs k < N."""
+    return float(math.sqrt(float(np.mean(local_dispersion_by_particle(positions, velocities, box, k) ** 2))))
+
+
+def local_dispersion_by_particle(
+    positions: npt.ArrayLike, velocities: npt.ArrayLike, box: Box, k: int = 10
+) -> FloatArray:
+    """Per particle i, the rms deviation (m/s) of its group (i and its k nearest neighbours) from the group's mean
+    peculiar velocity: :func:`local_dispersion` is the rms of these over all particles (Table 4 bins them by size)."""
     pos = np.asarray(positions, dtype=np.float64).reshape(-1, 3)
     vel = np.asarray(velocities, dtype=np.float64).reshape(-1, 3)
     if not 1 <= k < len(pos):
@@ -314,7 +325,7 @@ def local_dispersion(positions: npt.ArrayLike, velocities: npt.ArrayLike, box: B
     u = _peculiar(pos, vel, box.omega, box.shear)
     group = u[_knn(pos, box, k)]  # (N, k+1, 3)
     dev = group - group.mean(axis=1, keepdims=True)
-    return float(math.sqrt(float(np.mean(np.einsum("ijk,ijk->ij", dev, dev)))))
+    return np.sqrt(np.mean(np.einsum("ijk,ijk->ij", dev, dev), axis=1))
 
 
 def size_bin_edges(r_min: float, r_max: float, bins: int = 3) -> FloatArray:

@@ -9,6 +9,7 @@ only the effects that are on. Validation happens in the core before any work: a 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import types
 import typing
 from collections.abc import Mapping
@@ -128,6 +129,11 @@ class Scene:
         return Scene.from_dict(data)
 
 
+@functools.cache
+def _type_hints(kind: type) -> dict[str, Any]:
+    return typing.get_type_hints(kind)  # resolving the annotations costs ~0.4 ms: planning a survey builds 10⁴ scenes
+
+
 def _build(kind: type, data: Mapping[str, Any], prefix: str) -> Any:
     if not isinstance(data, Mapping):
         raise ValueError(f"scene group '{prefix.rstrip('.') or 'scene'}' must be a mapping, got {data!r}")
@@ -136,7 +142,7 @@ def _build(kind: type, data: Mapping[str, Any], prefix: str) -> Any:
     if unknown:
         allowed = ", ".join(names)
         raise ValueError(f"unknown scene parameter '{prefix}{unknown[0]}': allowed here are {allowed}")
-    hints = typing.get_type_hints(kind)
+    hints = _type_hints(kind)
     values = {}
     for name, value in data.items():
         sub = hints[name]
@@ -159,7 +165,7 @@ def _accepts(kind: Any, value: Any) -> bool:
 
 
 def _fill(target: Any, source: Any, prefix: str) -> None:
-    hints = typing.get_type_hints(type(source))
+    hints = _type_hints(type(source))
     for f in dataclasses.fields(source):
         name, value = prefix + f.name, getattr(source, f.name)
         if dataclasses.is_dataclass(value):

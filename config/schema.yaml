@@ -1,0 +1,183 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: ringsim survey configuration
+description: >-
+  One survey of the paper's experiments (Karjalainen & Salo 2004, DESIGN.md section 7): the standard scene,
+  the run settings, the distance grid, and for every experiment the values it varies. config/config.yaml is
+  the quick survey, config/paper.yaml the full one. The Snakefile validates a configuration against this
+  schema, then builds and checks every run's scene, before any job is planned.
+type: object
+additionalProperties: false
+required: [survey, label, reduced, seeds, scene, run, a_km, experiments]
+
+$defs:
+  dotted_overrides:
+    description: >-
+      Scene parameters by dotted key (e.g. friction.k_f: 0.1), applied on top of ringsim's Scene.standard();
+      see README "From Python" for every key. Unknown keys are refused when the scenes are built.
+    type: object
+    propertyNames: {pattern: "^[a-z_]+(\\.[a-z_0-9]+)*$"}
+    additionalProperties: {type: [number, string, boolean, "null"]}
+    default: {}
+  distances:
+    description: >-
+      Distances from Saturn's centre in km (integers, used in the run paths as a_km~<value>): a list, or a
+      range {start, stop, step} with both ends included.
+    oneOf:
+      - type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 60000, maximum: 1000000}
+      - type: object
+        additionalProperties: false
+        required: [start, stop, step]
+        properties:
+          start: {type: integer, minimum: 60000, maximum: 1000000, description: "first distance, km"}
+          stop: {type: integer, minimum: 60000, maximum: 1000000, description: "last distance (included), km"}
+          step: {type: integer, minimum: 1, maximum: 100000, description: "spacing, km"}
+  run_settings:
+    description: >-
+      Settings of ringsim.run.RunSettings for the runs (times in orbital periods). Given at the top level, for an
+      experiment or for one value; the more specific wins.
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      orbits: {type: number, exclusiveMinimum: 0, maximum: 100000, description: orbital periods simulated per run, default: 50}
+      discard:
+        type: [number, "null"]
+        minimum: 0
+        description: orbits the accretion analysis discards; null = 10 (16 for tau <= 0.1)
+        default: null
+      sample_every: {type: number, exclusiveMinimum: 0, maximum: 10, description: orbits between diagnostics samples, default: 0.1}
+      snapshot_every: {type: number, exclusiveMinimum: 0, maximum: 1000, description: orbits between particle snapshots, default: 2.0}
+      checkpoint_every: {type: number, minimum: 0, maximum: 100000, description: orbits between checkpoints (0 none), default: 5.0}
+      n_min: {type: integer, minimum: 2, maximum: 100000, description: members of a clump, default: 20}
+      link_fraction: {type: number, minimum: 0, exclusiveMaximum: 1, description: "clump link: gap < this × (r_i + r_j)", default: 0.05}
+      max_overlap: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "stop a run beyond this overlap ξ/(r_i + r_j)", default: 0.25}
+  value:
+    description: >-
+      One value of an experiment: a number or word set on the experiment's `parameter`, or a mapping with its
+      own label and scene overrides.
+    oneOf:
+      - type: [number, string]
+      - type: object
+        additionalProperties: false
+        required: [label, set]
+        properties:
+          label:
+            type: string
+            pattern: "^[A-Za-z0-9._+-]+$"
+            description: the value's name in run paths (<dim>~<label>), datasets and tables
+          set: {$ref: "#/$defs/dotted_overrides"}
+          run: {$ref: "#/$defs/run_settings"}
+          a_km: {$ref: "#/$defs/distances"}
+          q_H:
+            type: number
+            exclusiveMinimum: 1
+            maximum: 100
+            description: Renyi exponent of method 3 for this value (the paper scales it with N and tau)
+  experiment:
+    type: object
+    additionalProperties: false
+    properties:
+      description: {type: string, description: "what the experiment shows, printed in the report"}
+      dim:
+        type: string
+        pattern: "^[a-z][a-z0-9_]*$"
+        description: name of the varied quantity in run paths (<dim>~<value>) and in the datasets
+      parameter:
+        type: string
+        pattern: "^[a-z_]+(\\.[a-z_0-9]+)*$"
+        description: dotted scene key that plain values set (e.g. impacts.omega0_over_omega)
+      values:
+        type: array
+        minItems: 1
+        items: {$ref: "#/$defs/value"}
+        description: the values the experiment varies; leave out for a single series (standard, aggregates, snapshots)
+      set: {$ref: "#/$defs/dotted_overrides"}
+      run: {$ref: "#/$defs/run_settings"}
+      a_km: {$ref: "#/$defs/distances"}
+      seeds: {type: integer, minimum: 1, maximum: 1000, description: seeds per point (default the top-level seeds)}
+      q_H: {type: number, exclusiveMinimum: 1, maximum: 100, description: Renyi exponent of method 3, default: 5.0}
+      timeseries:
+        type: array
+        items: {type: string, pattern: "^[a-zA-Z_0-9]+$"}
+        description: >-
+          per-sample variables kept in the gathered dataset (every run's file keeps all of them); default
+          H_q, c_total, c_local, toomre_q, impact_rate and the largest clump's size, spin and shape
+
+properties:
+  survey:
+    type: string
+    enum: [quick, paper, smoke, custom]
+    description: which survey this is; printed on every table, figure and the report
+  label:
+    type: string
+    minLength: 1
+    description: the survey's name on every output (e.g. "quick survey")
+  reduced:
+    type: string
+    description: >-
+      what this survey reduces compared with the paper (fewer seeds, distances, orbits, smaller N), printed
+      beside every output; empty for the full survey
+  seeds:
+    type: integer
+    minimum: 1
+    maximum: 1000
+    description: "random seeds per point (the paper: 20); seeds are numbered 1..seeds"
+    default: 20
+  scene:
+    $ref: "#/$defs/dotted_overrides"
+    description: the survey's standard scene, as dotted overrides of ringsim's Scene.standard() (the paper's)
+  run: {$ref: "#/$defs/run_settings"}
+  a_km: {$ref: "#/$defs/distances"}
+  bootstrap:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: resampling of seeds for the intervals of the accretion distances (Tables 1-2)
+    properties:
+      samples: {type: integer, minimum: 10, maximum: 100000, default: 2000, description: bootstrap resamples}
+      confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.68, description: central interval}
+      seed: {type: integer, minimum: 0, maximum: 4294967295, default: 1, description: seed of the resampling}
+  steady_state:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: the distance of Tables 3-4 and the experiments they read (their grids must include it)
+    properties:
+      a_km: {type: integer, minimum: 60000, maximum: 1000000, default: 130000, description: "distance of Tables 3-4, km"}
+  bench:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: the effect-cost benchmark (ringsim bench) shown in the report
+    properties:
+      orbits: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.2, description: orbits per timed run}
+      repeats: {type: integer, minimum: 1, maximum: 50, default: 3, description: timed runs per variant (median)}
+  snapshot_figures:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: which runs the snapshot figures (Figs. 1, 2, 5) show
+    properties:
+      seed: {type: integer, minimum: 1, maximum: 1000, default: 1, description: seed of the shown runs}
+  experiments:
+    type: object
+    additionalProperties: false
+    description: every experiment of DESIGN.md section 7 (each feeds tables and figures of the report)
+    required: [standard, omega0, gravity_dt, particles, restitution, friction, sizes, optical_depth, density,
+               aggregates, gravity_method, snapshots]
+    properties:
+      standard: {$ref: "#/$defs/experiment", description: "the standard series (Figs. 3-4)"}
+      omega0: {$ref: "#/$defs/experiment", description: "spring frequency omega0/Omega (Table 1, Fig. 7a)"}
+      gravity_dt: {$ref: "#/$defs/experiment", description: "gravity update interval dT (Table 1, Fig. 7b)"}
+      particles: {$ref: "#/$defs/experiment", description: "particle number N (Table 1, Figs. 7c-d)"}
+      restitution: {$ref: "#/$defs/experiment", description: "coefficient of restitution (Tables 2-3, Fig. 8a)"}
+      friction: {$ref: "#/$defs/experiment", description: "friction coefficient k_f (Tables 2-3, Fig. 8b)"}
+      sizes: {$ref: "#/$defs/experiment", description: "size distribution (Tables 2, 4, Fig. 9)"}
+      optical_depth: {$ref: "#/$defs/experiment", description: "optical depth tau (Tables 2-3, Figs. 10-11)"}
+      density: {$ref: "#/$defs/experiment", description: "internal density with r and L scaled (Fig. 6)"}
+      aggregates: {$ref: "#/$defs/experiment", description: "aggregate spin and shape (Fig. 12)"}
+      gravity_method: {$ref: "#/$defs/experiment", description: "gravity expansion x dT (Fig. 13, Appendix A)"}
+      snapshots: {$ref: "#/$defs/experiment", description: "large-N snapshots (Figs. 1, 2, 5)"}

@@ -1,0 +1,272 @@
+"""ringsim.analysis: accretion distances and their bootstrap intervals on hand-made seed matrices, the Wilson
+interval, and the per-run summary and per-experiment dataset built from small run files."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from ringsim import analysis
+from ringsim.analysis import accretion_distances, bootstrap_distances, wilson_interval
+from ringsim.run import RunSettings, run
+from ringsim.scene import Scene
+
+nan = math.nan
+A = [120000, 130000, 140000, 150000, 160000]
+# rows: distances A; columns: 3 seeds. Accretion begins at 130 000 km (one seed), continuous from 150 000 km.
+MIXED = [
+    [0, 0, 0],
+    [0, 1, 0],
+    [1, 1, 0],
+    [1, 1, 1],
+    [1, 1, 1],
+]
+
+
+def same(x: float, y: float) -> bool:
+    return (math.isnan(x) and math.isnan(y)) or x == y
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Accretion distances
+
+
+@pytest.mark.parametrize(
+    ("accreted", "begins", "continuous"),
+    [
+        (MIXED, 130000, 150000),
+        ([[0, 0, 0]] * 5, nan, nan),  # none accretes
+        ([[1, 1, 1]] * 5, 120000, 120000),  # all accrete
+        ([[0, 0, 0], [0, 0, 0], [0, 1, 0], [1, 0, 1], [0, 1, 1]], 140000, nan),  # never all seeds at the outermost
+        ([[0, 0, 0], [1, 1, 1], [0, 0, 0], [1, 1, 1], [1, 1, 1]], 130000, 150000),  # a gap breaks continuity
+        ([[0, 0, 0], [0, 0, 1], [1, 1, nan], [1, nan, nan], [1, 1, 1]], 130000, 140000),  # NaN: seeds not run
+        ([[0, 0, 0], [1, 1, 1], [nan, nan, nan], [1, 1, 1], [1, 1, 1]], 130000, 130000),  # a distance not run
+        ([[0, 0, 0], [0, 1, 1], [1, 1, 1], [1, 1, 1], [nan, nan, nan]], 130000, 140000),  # outermost not run
+        ([[nan, nan, nan]] * 5, nan, nan),  # nothing run
+    ],
+    ids=["mixed", "none", "all", "no_continuous", "gap", "missing_seeds", "missing_row", "missing_outer", "empty"],
+)
+def test_accretion_distances(accreted: list[list[float]], begins: float, continuous: float) -> None:
+    got = accretion_distances(A, np.array(accreted, dtype=float))
+    assert same(got[0], begins) and same(got[1], continuous), got
+
+
+def test_accretion_distances_takes_seed_columns_not_rows() -> None:
+    # 2 distances x 4 seeds: only one seed accretes at the inner distance, all at the outer one
+    assert accretion_distances([130000, 140000], [[0, 0, 1, 0], [1, 1, 1, 1]]) == (130000.0, 140000.0)
+
+
+def test_bootstrap_mixed() -> None:
+    """Resampling 3 seeds: row 130 000 loses its one accreting seed with p = (2/3)^3 = 0.30 (begins -> 140 000),
+    row 140 000 gains all-accreting with p = 0.30 (continuous -> 140 000, or 130 000 with p = 0.01); so the 68 %
+    interval of 'begins' is [130 000, 140 000] and that of 'continuous' [140 000, 150 000]."""
+    out = bootstrap_distances(A, np.array(MIXED, float), samples=2000, confidence=0.68, seed=1)
+    assert out["begins"] == 130000 and out["continuous"] == 150000
+    assert (out["begins_lo"], out["begins_hi"]) == (130000, 140000)
+    assert (out["continuous_lo"], out["continuous_hi"]) == (140000, 150000)
+    assert out["begins_lo"] <= out["begins"] <= out["begins_hi"]
+    assert out["continuous_lo"] <= out["continuous"] <= out["continuous_hi"]
+    assert out["begins_undefined"] == 0.0 and out["continuous_undefined"] == 0.0
+    again = bootstrap_distances(A, np.array(MIXED, float), samples=2000, confidence=0.68, seed=1)
+    assert again == out  # the resampling seed fixes the result
+
+
+def test_bootstrap_all_accreting_is_zero_width() -> None:
+    out = bootstrap_distances(A, np.ones((5, 3)), samples=200, confidence=0.9, seed=3)
+    for name in ("begins", "continuous"):
+        assert out[name] == out[f"{name}_lo"] == out[f"{name}_hi"] == 120000
+        assert out[f"{name}_undefined"] == 0.0
+
+
+def test_bootstrap_none_accreting_is_undefined() -> None:
+    out = bootstrap_distances(A, np.zeros((5, 3)), samples=100, confidence=0.68, seed=1)
+    for name in ("begins", "continuous"):
+        assert math.isnan(out[name]) and math.isnan(out[f"{name}_lo"]) and math.isnan(out[f"{name}_hi"])
+        assert out[f"{name}_undefined"] == 1.0
+
+
+def test_bootstrap_undefined_fraction_and_open_bounds() -> None:
+    """Two seeds at the outer distance, one accreting: a resample loses it with p = 1/4 (no 'begins') and makes
+    both accrete with p = 1/4 (a 'continuous'); a bound beyond the grid is NaN."""
+    out = bootstrap_distances([130000, 140000], [[0, 0], [0, 1]], samples=4000, confidence=0.68, seed=2)
+    assert out["begins"] == 140000 and math.isnan(out["continuous"])
+    assert out["begins_undefined"] == pytest.approx(0.25, abs=0.03)
+    assert out["continuous_undefined"] == pytest.approx(0.75, abs=0.03)
+    assert out["begins_lo"] == 140000 and math.isnan(out["begins_hi"])
+    assert out["continuous_lo"] == 140000 and math.isnan(out["continuous_hi"])
+
+
+def test_bootstrap_resamples_only_the_seeds_that_ran() -> None:
+    # the NaN seeds stay out: every resample of [1, 1, nan] is all-accreting
+    out = bootstrap_distances([130000, 140000], [[0, 0, 0], [1, 1, nan]], samples=300, confidence=0.68, seed=1)
+    assert out["continuous"] == out["continuous_lo"] == out["continuous_hi"] == 140000
+    assert out["begins"] == out["begins_lo"] == out["begins_hi"] == 140000
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Wilson interval
+
+
+def _wilson_by_hand(k: int, n: int, z: float) -> tuple[float, float]:
+    p = k / n
+    denominator = 1 + z * z / n
+    centre = p + z * z / (2 * n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return (centre - half) / denominator, (centre + half) / denominator
+
+
+@pytest.mark.parametrize(("k", "n"), [(3, 10), (0, 20), (20, 20), (1, 2), (7, 13)])
+def test_wilson_interval(k: int, n: int) -> None:
+    from scipy.stats import binomtest
+
+    lo, hi = wilson_interval(k, n, 0.95)
+    ref = binomtest(k, n).proportion_ci(confidence_level=0.95, method="wilson")
+    assert lo == pytest.approx(ref.low, abs=1e-12) and hi == pytest.approx(ref.high, abs=1e-12)
+    assert (lo, hi) == pytest.approx(_wilson_by_hand(k, n, 1.959963984540054), abs=1e-12)
+    assert 0.0 <= lo <= k / n <= hi <= 1.0
+
+
+def test_wilson_known_values() -> None:
+    # 3 of 10 at 95 %: the textbook (0.1078, 0.6032); 68 % is narrower
+    assert wilson_interval(3, 10, 0.95) == pytest.approx((0.10779, 0.60323), abs=5e-5)
+    lo68, hi68 = wilson_interval(3, 10, 0.68)
+    assert 0.10779 < lo68 < 0.3 < hi68 < 0.60323
+    assert wilson_interval(0, 5, 0.68)[0] == 0.0 and wilson_interval(5, 5, 0.68)[1] == 1.0
+    assert all(math.isnan(x) for x in wilson_interval(0, 0, 0.68))
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# run_summary and gather on two small runs (config/smoke.yaml's scene, half an orbit)
+
+SMOKE_SCENE = {"n_particles": 50, "gravity.r_grav": 10.0, "impacts.omega0_over_omega": 100}
+SETTINGS = RunSettings(
+    orbits=0.5, snapshot_every=0.2, checkpoint_every=0, discard=0.1, n_min=5, renyi_grids=(3, 4, 8), renyi_q=(2.0, 5.0)
+)
+# (label, omega0/Omega, a_km, seed) of the two runs
+RUNS = [("100", 100, 140000, 1), ("200", 200, 170000, 2)]
+
+
+@pytest.fixture(scope="module")
+def run_files(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
+    folder = tmp_path_factory.mktemp("analysis_runs")
+    files = []
+    for label, omega0, a_km, seed in RUNS:
+        scene = Scene.standard().with_values(
+            {**SMOKE_SCENE, "impacts.omega0_over_omega": omega0, "a_km": a_km, "seed": seed}
+        )
+        files.append(run(scene, folder / f"omega0_{label}.nc", SETTINGS))
+    return files
+
+
+@pytest.fixture(scope="module")
+def gathered(run_files: list[Path]) -> xr.Dataset:
+    experiment = {
+        "name": "omega0",
+        "dim": "omega0_over_omega",
+        "description": "spring constant",
+        "timeseries": ["H_q", "c_total"],
+        "values": [
+            {"label": label, "set": {"impacts.omega0_over_omega": omega0}, "q_H": 5.0, "a_km": [a_km]}
+            for label, omega0, a_km, _ in RUNS
+        ],
+        "points": [[label, a_km, seed] for label, _, a_km, seed in RUNS],
+    }
+    survey = {"label": "test survey", "reduced": "half an orbit"}
+    return analysis.gather([str(f) for f in run_files], experiment, survey)
+
+
+def test_run_summary_matches_the_run_file(run_files: list[Path]) -> None:
+    with xr.open_dataset(run_files[0]) as ds:
+        ds = ds.load()
+    summary = analysis.run_summary(ds, 5.0)
+    assert set(analysis.RUN_SCALARS) <= set(summary)
+    for name in ("accreted_2", "accreted_8", "aggregate_time_fraction", "mean_H_q", "T_acc", "N_acc"):
+        assert same(summary[name], float(ds[name].values)), name
+    for name in ("r_p", "r_p_extreme", "v_esc", "L_over_lambda_cr", "L"):
+        assert summary[name] == float(ds[f"derived_{name}"].values), name
+    assert summary["orbits"] == pytest.approx(0.5) and summary["discard"] == 0.1
+    assert summary["wall_seconds"] == ds.attrs["wall_seconds"] > 0
+    post = ds["time"].values >= 0.1 - 1e-6
+    assert post.sum() == 5  # samples at 0.1 ... 0.5
+    for name in ("c_total", "c_local", "toomre_q", "impact_rate"):
+        assert summary[name] == pytest.approx(float(np.mean(ds[name].values[post]))), name
+    scaled = ds["renyi"].sel(renyi_grid=3, renyi_q=5.0).values[post].mean()
+    assert summary["mean_H_q_scaled"] == pytest.approx(float(scaled))
+    assert summary["mean_renyi"].shape == (3, 2)
+    assert summary["mean_renyi"][1, 0] == pytest.approx(float(ds["renyi"].sel(renyi_grid=4, renyi_q=2.0)[post].mean()))
+    # a q_H the run did not keep gives NaN, not another exponent's value
+    assert math.isnan(analysis.run_summary(ds, 9.0)["mean_H_q_scaled"])
+
+
+def test_gather_dims_coords_units(gathered: xr.Dataset) -> None:
+    ds = gathered
+    assert dict(ds.sizes)["value"] == 2 and dict(ds.sizes)["a_km"] == 2 and dict(ds.sizes)["seed"] == 2
+    assert list(ds["value"].values) == ["100", "200"]
+    assert list(ds["a_km"].values) == [140000, 170000] and ds["a_km"].attrs["units"] == "km"
+    assert list(ds["seed"].values) == [1, 2]
+    assert list(ds["value_number"].values) == [100.0, 200.0]
+    assert list(ds["value_impacts_omega0_over_omega"].values) == [100.0, 200.0]
+    assert list(ds["q_H"].values) == [5.0, 5.0]
+    assert ds["time"].attrs["units"] == "1" and ds["time"].values[-1] == pytest.approx(0.5)
+    for name, (units, long_name) in analysis.RUN_SCALARS.items():
+        assert ds[name].dims == ("value", "a_km", "seed"), name
+        assert ds[name].attrs["units"] == units and ds[name].attrs["long_name"] == long_name, name
+    assert ds["c_total"].attrs["units"] == "m s-1" and ds["wall_seconds"].attrs["units"] == "s"
+    assert ds["ts_H_q"].dims == ("value", "a_km", "seed", "time") and ds["ts_H_q"].shape[-1] == 6
+    assert ds["ts_c_total"].attrs["units"] == "m s-1"
+    assert "ts_toomre_q" not in ds  # only the experiment's time series
+    assert ds["mean_renyi"].dims == ("value", "a_km", "seed", "renyi_grid", "renyi_q")
+    assert list(ds["renyi_grid"].values) == [3, 4, 8] and list(ds["renyi_q"].values) == [2.0, 5.0]
+    assert "size_bin" not in ds.sizes  # identical particles
+
+
+def test_gather_values_and_attributes(gathered: xr.Dataset, run_files: list[Path]) -> None:
+    ds = gathered
+    filled = {("100", 140000, 1): run_files[0], ("200", 170000, 2): run_files[1]}
+    for (label, a_km, seed), path in filled.items():
+        point = {"value": label, "a_km": a_km, "seed": seed}
+        with xr.open_dataset(path) as run_ds:
+            run_ds = run_ds.load()
+        assert str(ds["source"].sel(point).values) == str(path)
+        for name in ("accreted_2", "T_acc", "mean_H_q"):
+            assert same(float(ds[name].sel(point)), float(run_ds[name].values)), name
+        assert float(ds["L"].sel(point)) == float(run_ds["derived_L"].values)
+        assert float(ds["wall_seconds"].sel(point)) == run_ds.attrs["wall_seconds"]
+        np.testing.assert_array_equal(ds["ts_c_total"].sel(point).values, run_ds["c_total"].values)
+        assert float(ds["c_total"].sel(point)) == pytest.approx(float(run_ds["c_total"].values[1:].mean()))
+    # the 6 points without a run are NaN (and have no source)
+    assert int(np.isfinite(ds["c_total"].values).sum()) == 2
+    assert int(np.isfinite(ds["ts_H_q"].values).all(axis=-1).sum()) == 2
+    assert sorted(str(s) for s in ds["source"].values.ravel() if s) == sorted(str(f) for f in run_files)
+    assert ds.attrs["survey"] == "test survey" and ds.attrs["reduced"] == "half an orbit"
+    assert ds.attrs["experiment"] == "omega0" and ds.attrs["dim"] == "omega0_over_omega"
+    assert ds.attrs["description"] == "spring constant" and ds.attrs["n_runs"] == 2
+    walls = 0.0
+    for path in run_files:
+        with xr.open_dataset(path) as run_ds:
+            walls += float(run_ds.attrs["wall_seconds"])
+    assert ds.attrs["cpu_hours"] == pytest.approx(walls / 3600)
+    assert json.loads(ds.attrs["survey_json"])["label"] == "test survey"
+    assert json.loads(ds.attrs["experiment_json"])["points"][1] == ["200", 170000, 2]
+    for key in ("ringsim_version", "git_commit", "cpu"):
+        assert ds.attrs[key] and ds.attrs[key] != "None", key
+
+
+def test_gather_refuses_a_file_count_that_is_not_the_point_count(run_files: list[Path]) -> None:
+    experiment = {"name": "standard", "dim": None, "timeseries": [], "values": [{"label": "all", "set": {}, "q_H": 5}]}
+    experiment["points"] = [["all", 140000, 1], ["all", 140000, 2]]
+    with pytest.raises(ValueError, match="1 run files for 2 points of experiment standard"):
+        analysis.gather([str(run_files[0])], experiment, {"label": "x"})
+
+
+def test_analyse_on_the_gathered_dataset(gathered: xr.Dataset) -> None:
+    out = analysis.analyse(gathered, {"samples": 20, "confidence": 0.68, "seed": 1})
+    assert out["n_seeds"].dims == ("value", "a_km")
+    assert out["n_seeds"].values.tolist() == [[1.0, 0.0], [0.0, 1.0]]
+    assert out["begins_km"].dims == ("value",) and out["begins_km"].attrs["units"] == "km"
+    assert out.attrs["survey"] == "test survey"

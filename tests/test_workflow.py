@@ -1,0 +1,413 @@
+"""The Snakemake workflow (workflow/Snakefile): lint, the SLURM profile, the job count of the full survey, refusal
+of a bad configuration, rerunning only what a configuration change touches, and the smoke survey end to end to
+its report (tables, figures, the HTML page and how a browser renders it).
+
+Snakemake runs as a subprocess with --directory in a temporary folder, so nothing is written to the repository.
+The expensive steps are module-scoped fixtures run once: the smoke survey (config/smoke.yaml, a few minutes on
+2 cores), whose gravity_dt runs are made first and reused, and the dry run of config/paper.yaml (~1-3 min of one
+core), which runs in the background while the smoke survey does (its test comes last). All are marked `workflow`:
+`-m "not workflow"` leaves them out.
+"""
+
+from __future__ import annotations
+
+import base64
+import copy
+import csv
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+from test_survey import INVALID, PAPER_RUNS
+
+from ringsim import survey
+
+pytestmark = pytest.mark.workflow
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEFILE = ROOT / "workflow" / "Snakefile"
+SMOKE_YAML = ROOT / "config" / "smoke.yaml"
+PAPER_YAML = ROOT / "config" / "paper.yaml"
+SCHEMA = ROOT / "config" / "schema.yaml"
+SMOKE = yaml.safe_load(SMOKE_YAML.read_text(encoding="utf-8"))
+# `ringsim bench` (rule bench) and the scripts' interpreter: this test's environment
+ENV = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"}
+TABLES = ["table1", "table2", "table3", "table4"]
+FIGURES = [f"fig{k:02d}" for k in range(1, 14)]
+
+
+def snakemake(workdir: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess[str]:
+    """`snakemake -s workflow/Snakefile --directory workdir ARGS` run in workdir; stdout and stderr captured."""
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--directory", str(workdir), *args]
+    return subprocess.run(cmd, cwd=workdir, env=ENV, capture_output=True, text=True, timeout=timeout, check=False)
+
+
+def output(proc: subprocess.CompletedProcess[str]) -> str:
+    return proc.stdout + proc.stderr
+
+
+def ok(proc: subprocess.CompletedProcess[str]) -> str:
+    text = output(proc)
+    assert proc.returncode == 0, f"snakemake exited {proc.returncode}:\n{text[-6000:]}"
+    return text
+
+
+def job_stats(text: str) -> dict[str, int]:
+    """The first 'Job stats' table of a snakemake run: rule -> number of jobs."""
+    lines = text.splitlines()
+    start = lines.index("Job stats:")
+    assert lines[start + 1].split() == ["job", "count"], lines[start : start + 3]
+    stats = {}
+    for line in lines[start + 3 :]:
+        parts = line.split()
+        if len(parts) != 2:
+            break
+        stats[parts[0]] = int(parts[1])
+    assert "total" in stats and stats["total"] == sum(v for k, v in stats.items() if k != "total"), stats
+    return stats
+
+
+def planned_jobs(text: str) -> list[dict[str, str]]:
+    """Every job block of a dry run ('rule NAME:' then indented 'key: value' lines)."""
+    jobs: list[dict[str, str]] = []
+    current: dict[str, str] | None = None
+    for line in text.splitlines():
+        head = re.fullmatch(r"(?:local)?rule (\w+):", line.strip()) if not line.startswith("    ") else None
+        if head:
+            current = {"rule": head.group(1)}
+            jobs.append(current)
+        elif current is not None and line.startswith("    ") and ": " in line:
+            key, value = line.strip().split(": ", 1)
+            current[key] = value
+        else:
+            current = None
+    return jobs
+
+
+def simulated(text: str) -> set[str]:
+    """The run ids of the simulate jobs a dry run plans."""
+    out = set()
+    for job in planned_jobs(text):
+        if job["rule"] == "simulate":
+            match = re.fullmatch(r"run_id=(\S+)", job["wildcards"])
+            assert match, job
+            out.add(match.group(1))
+    return out
+
+
+def write_config(path: Path, config: dict[str, Any]) -> Path:
+    path.write_text(yaml.safe_dump(config, sort_keys=False), encoding="utf-8")
+    return path
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Static checks and dry runs
+
+
+def test_lint(tmp_path: Path) -> None:
+    text = ok(snakemake(tmp_path, "--configfile", str(SMOKE_YAML), "--lint"))
+    assert "Congratulations, your workflow is in a good condition!" in text
+    assert not (tmp_path / "results").exists()
+
+
+def test_slurm_profile_dry_run(tmp_path: Path) -> None:
+    """The cluster profile plans the survey with its account, partition and the runs' own time and memory."""
+    profile = ROOT / "workflow" / "profiles" / "slurm"
+    text = ok(snakemake(tmp_path, "--configfile", str(SMOKE_YAML), "--workflow-profile", str(profile), "-n"))
+    assert f"Using workflow specific profile {profile}" in text
+    plan = survey.load(SMOKE_YAML, SCHEMA)
+    stats = job_stats(text)
+    assert stats["simulate"] == len(plan.runs)
+    assert stats["gather"] == stats["analyse"] == len(plan.experiments)
+    assert (stats["table"], stats["figure"], stats["report"], stats["bench"]) == (4, 13, 1, 1)
+    jobs = planned_jobs(text)
+    assert {j["rule"] for j in jobs} >= {"simulate", "gather", "analyse", "table", "figure", "report", "bench"}
+    for job in jobs:
+        if job["rule"] == "simulate":
+            run = plan.runs[job["wildcards"].removeprefix("run_id=")]
+            est = run.estimate()
+            resources = job["resources"]
+            assert f"mem_mb={est['mem_mb']}," in resources and f"runtime={est['runtime_min']}," in resources
+            assert "slurm_account=ringsim" in resources and "slurm_partition=compute" in resources
+            assert "cpus_per_task=1" in resources
+        if job["rule"] == "gather":
+            assert "mem_mb=8000," in job["resources"] and "runtime=60," in job["resources"]
+    assert not (tmp_path / "results").exists()
+
+
+@pytest.mark.parametrize("case", ["seeds_zero", "eq11_value_r_grav"])
+def test_invalid_config_refused_by_snakemake(tmp_path: Path, case: str) -> None:
+    _, mutate, expected = next(c for c in INVALID if c[0] == case)
+    config = copy.deepcopy(SMOKE)
+    mutate(config)
+    bad = write_config(tmp_path / "bad.yaml", config)
+    workdir = tmp_path / "work"
+    workdir.mkdir()
+    proc = snakemake(workdir, "--configfile", str(bad), "-n")
+    assert proc.returncode != 0
+    text = output(proc)
+    assert "ringsim: invalid survey configuration" in text or "ringsim: config key" in text, text[-3000:]
+    for piece in expected:
+        assert piece in text, f"{piece!r} not in:\n{text[-3000:]}"
+    assert "Traceback" not in text  # a message, not a crash
+    assert not (workdir / "results").exists()
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# The smoke survey for real
+
+
+@pytest.fixture(scope="module")
+def smoke_dir(tmp_path_factory: pytest.TempPathFactory, paper_dry_run: tuple[subprocess.Popen[str], Path]) -> Path:
+    """A folder with the runs of one small experiment of the smoke survey (gravity_dt: 4 runs of its own and the
+    4 standard runs its dT = 0.001 value shares) and its dataset. (It starts the dry run of the full survey.)"""
+    workdir = tmp_path_factory.mktemp("smoke")
+    ok(snakemake(workdir, "--configfile", str(SMOKE_YAML), "-c2", "results/datasets/gravity_dt.nc", timeout=900))
+    return workdir
+
+
+def test_a_config_change_reruns_only_the_runs_it_touches(smoke_dir: Path, tmp_path: Path) -> None:
+    target = "results/datasets/gravity_dt.nc"
+    runs = sorted(p.relative_to(smoke_dir).as_posix() for p in (smoke_dir / "results" / "runs").rglob("*.nc"))
+    assert runs == sorted(
+        f"results/runs/{prefix}/a_km~{a}/seed~{s:02d}.nc"
+        for prefix in ("standard", "gravity_dt/dt_orbits~0.005")
+        for a in (140000, 170000)
+        for s in (1, 2)
+    )
+    unchanged = ok(snakemake(smoke_dir, "--configfile", str(SMOKE_YAML), "-n", target))
+    assert "Nothing to be done" in unchanged and simulated(unchanged) == set()
+
+    config = copy.deepcopy(SMOKE)
+    assert config["experiments"]["gravity_dt"]["values"] == [0.001, 0.005]
+    config["experiments"]["gravity_dt"]["values"] = [0.001, 0.004]
+    changed = write_config(tmp_path / "changed.yaml", config)
+    text = ok(snakemake(smoke_dir, "--configfile", str(changed), "-n", target))
+    assert simulated(text) == {
+        f"gravity_dt/dt_orbits~0.004/a_km~{a}/seed~{s:02d}" for a in (140000, 170000) for s in (1, 2)
+    }
+    assert job_stats(text) == {"simulate": 4, "gather": 1, "total": 5}
+    assert not (smoke_dir / "results" / "runs" / "gravity_dt" / "dt_orbits~0.004").exists()  # a dry run
+
+
+@pytest.fixture(scope="module")
+def smoke_results(smoke_dir: Path) -> Path:
+    """The whole smoke survey to results/report.html (reusing the gravity_dt runs of `smoke_dir`)."""
+    ok(snakemake(smoke_dir, "--configfile", str(SMOKE_YAML), "-c2", timeout=1800))
+    return smoke_dir / "results"
+
+
+def read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
+    with path.open(newline="", encoding="utf-8") as f:
+        reader = csv.DictReader(f)
+        return list(reader.fieldnames or []), list(reader)
+
+
+def value_labels(name: str) -> list[str]:
+    return [v["label"] if isinstance(v, dict) else survey.label_of(v) for v in SMOKE["experiments"][name]["values"]]
+
+
+def test_smoke_outputs_exist(smoke_results: Path) -> None:
+    plan = survey.load(SMOKE_YAML, SCHEMA)
+    runs = sorted(p.relative_to(smoke_results.parent).as_posix() for p in (smoke_results / "runs").rglob("*.nc"))
+    assert runs == sorted(run.path for run in plan.runs.values())
+    assert not list((smoke_results / "runs").rglob("*.checkpoint.npz"))  # removed when a run is written
+    for kind in ("datasets", "analysis"):
+        assert sorted(p.stem for p in (smoke_results / kind).glob("*.nc")) == sorted(plan.experiments)
+    assert (smoke_results / "bench" / "effects.json").stat().st_size > 0
+    assert (smoke_results / "report.html").stat().st_size > 0
+
+
+DISTANCE_COLUMNS = [
+    "survey",
+    "experiment",
+    "parameter",
+    "value",
+    "begins_km_ours",
+    "begins_lo_km_ours",
+    "begins_hi_km_ours",
+    "begins_km_paper",
+    "continuous_km_ours",
+    "continuous_lo_km_ours",
+    "continuous_hi_km_ours",
+    "continuous_km_paper",
+    "n_runs",
+    "cpu_hours",
+]
+STEADY_COLUMNS = [
+    "survey",
+    "experiment",
+    "parameter",
+    "value",
+    "a_km",
+    "n_seeds",
+    "c_total_cm_s",
+    "c_local_cm_s",
+    "c_local_over_v_esc",
+    "toomre_q",
+    "L_over_lambda_cr_ours",
+    "L_over_lambda_cr_paper",
+    "impacts_per_orbit",
+]
+SIZE_COLUMNS = [
+    "survey",
+    "kind",
+    "row",
+    "a_km",
+    "n_seeds",
+    "c_total_cm_s",
+    "c_local_cm_s",
+    "v_imp_cm_s",
+    "v_esc_cm_s",
+    "impacts_per_orbit",
+]
+
+
+def _as_float(text: str) -> float:
+    return float(text) if text.strip() else math.nan
+
+
+def test_smoke_tables(smoke_results: Path) -> None:
+    import xarray as xr
+
+    expected = {
+        "table1": ["omega0", "gravity_dt", "particles"],
+        "table2": ["restitution", "friction", "sizes", "optical_depth"],
+        "table3": ["restitution", "friction", "optical_depth"],
+    }
+    for table, experiments in expected.items():
+        columns, rows = read_csv(smoke_results / "tables" / f"{table}.csv")
+        needed = STEADY_COLUMNS if table == "table3" else DISTANCE_COLUMNS
+        assert set(needed) <= set(columns), f"{table}: missing {sorted(set(needed) - set(columns))}"
+        assert [(r["experiment"], r["value"]) for r in rows] == [(e, v) for e in experiments for v in value_labels(e)]
+        assert {r["survey"] for r in rows} == {"smoke survey"}
+        for row in rows:
+            with xr.open_dataset(smoke_results / "analysis" / f"{row['experiment']}.nc") as ds:
+                point = ds.sel(value=row["value"])
+                if table == "table3":
+                    assert int(row["a_km"]) == SMOKE["steady_state"]["a_km"]
+                    at = point.sel(a_km=int(row["a_km"]))
+                    assert _as_float(row["toomre_q"]) == pytest.approx(float(at["toomre_q"]), rel=1e-5)
+                    assert _as_float(row["L_over_lambda_cr_ours"]) == pytest.approx(
+                        float(at["L_over_lambda_cr"]), rel=1e-5
+                    )
+                    continue
+                for key in ("begins", "continuous"):
+                    ours, theirs = _as_float(row[f"{key}_km_ours"]), float(point[f"{key}_km"])
+                    assert (math.isnan(ours) and math.isnan(theirs)) or ours == theirs, (table, row["value"], key)
+    _, rows1 = read_csv(smoke_results / "tables" / "table1.csv")
+    paper = {(r["experiment"], r["value"]): r for r in read_csv(ROOT / "reports" / "reference" / "table1.csv")[1]}
+    row = next(r for r in rows1 if (r["experiment"], r["value"]) == ("omega0", "100"))
+    assert int(row["begins_km_paper"]) == int(paper[("omega0", "100")]["begins_km"]) == 139000
+    columns, rows4 = read_csv(smoke_results / "tables" / "table4.csv")
+    assert set(SIZE_COLUMNS) <= set(columns), sorted(set(SIZE_COLUMNS) - set(columns))
+    assert [r["kind"] for r in rows4] == ["size bin"] * 3 + ["pair"] * 3
+    assert {r["survey"] for r in rows4} == {"smoke survey"}
+    assert sum(_as_float(r["n_particles"]) for r in rows4[:3]) == pytest.approx(50.0)  # N = 50 in 3 size bins
+    for table in TABLES:
+        fragment = (smoke_results / "tables" / f"{table}.html").read_text(encoding="utf-8")
+        assert fragment.count("<table") == 1 and "smoke survey" in fragment, table
+
+
+def test_smoke_figures_are_not_blank(smoke_results: Path) -> None:
+    from matplotlib.image import imread
+
+    for figure in FIGURES:
+        png = smoke_results / "figures" / f"{figure}.png"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", figure
+        pixels = imread(png)[..., :3]
+        assert min(pixels.shape[:2]) >= 300, (figure, pixels.shape)
+        assert float(np.var(pixels)) > 2e-3, f"{figure} is blank (pixel variance {np.var(pixels):.2g})"
+        assert float(np.mean(pixels < 0.5)) > 0.002, f"{figure} has almost no dark pixels"
+
+
+def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
+    page = (smoke_results / "report.html").read_text(encoding="utf-8")
+    assert len(re.findall(r'<img\b[^>]*\bsrc="data:image/png;base64,', page)) == 13
+    for figure in FIGURES:
+        data = base64.b64encode((smoke_results / "figures" / f"{figure}.png").read_bytes()).decode("ascii")
+        assert f'src="data:image/png;base64,{data}"' in page, f"{figure} is not the embedded image"
+        assert f'id="{figure}"' in page
+    for table in TABLES:
+        fragment = (smoke_results / "tables" / f"{table}.html").read_text(encoding="utf-8")
+        assert fragment in page, f"{table} is not in the report"
+        assert f'id="{table}"' in page
+    assert page.count("<table") >= 4
+    assert "smoke survey" in page and "toy size for testing the workflow" in page
+    visible = re.sub(r"<!--.*?-->", "", page, flags=re.S)
+    assert not re.search(r"\$(title|heading|subtitle|banner|contents|body|footer)\b", visible)  # all filled in
+    assert not re.search(r'src="(?!data:)', page)  # self-contained: no external images or scripts
+
+
+def test_smoke_report_renders_in_a_browser(smoke_results: Path, tmp_path: Path) -> None:
+    from matplotlib.image import imread
+
+    browser = next((shutil.which(n) for n in ("chromium", "chromium-browser") if shutil.which(n)), None)
+    if browser is None:
+        pytest.skip("headless Chromium (`chromium` on PATH) is not installed: .ci/run installs it")
+    shot = tmp_path / "report.png"
+    proc = subprocess.run(
+        [
+            browser,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            f"--user-data-dir={tmp_path}/p",
+            "--window-size=1280,2400",
+            f"--screenshot={shot}",
+            (smoke_results / "report.html").as_uri(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=180,
+        check=False,
+    )
+    assert proc.returncode == 0 and shot.exists(), proc.stderr[-3000:]
+    pixels = imread(shot)[..., :3]
+    assert pixels.shape[:2] == (2400, 1280)
+    assert float(np.var(pixels)) > 1e-3, "the rendered report is blank"
+    assert float(np.mean(pixels < 0.5)) > 0.005, "the rendered report shows almost no text"
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# The full survey's plan
+
+
+@pytest.fixture(scope="module")
+def paper_dry_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[subprocess.Popen[str], Path]]:
+    """`snakemake -n` of config/paper.yaml (~14 000 jobs, 1-3 min of one core), started in the background: the smoke
+    survey below requests it first, so the dry run uses the core its serial steps leave idle."""
+    workdir = tmp_path_factory.mktemp("paper")
+    cmd = [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--directory", str(workdir)]
+    cmd += ["--configfile", str(PAPER_YAML), "-n", "--quiet", "rules"]
+    log_path = workdir / "dry_run.txt"
+    with log_path.open("w", encoding="utf-8") as log:
+        proc = subprocess.Popen(cmd, cwd=workdir, env=ENV, stdout=log, stderr=subprocess.STDOUT, text=True)
+    yield proc, log_path
+    if proc.poll() is None:
+        proc.kill()
+        proc.wait()
+
+
+def test_paper_dry_run_job_count(paper_dry_run: tuple[subprocess.Popen[str], Path]) -> None:
+    """Every distinct simulation of the full survey once: the count reasoned from the configuration by hand
+    (tests/test_survey.py PAPER_RUNS: values x distances x seeds less the points that repeat a standard or
+    earlier experiment's run), and one gather and analysis per experiment."""
+    proc, log_path = paper_dry_run
+    returncode = proc.wait(timeout=900)
+    text = log_path.read_text(encoding="utf-8")
+    assert returncode == 0, text[-6000:]
+    stats = job_stats(text)
+    assert stats["simulate"] == PAPER_RUNS
+    assert stats["gather"] == stats["analyse"] == 12
+    assert (stats["table"], stats["figure"], stats["report"], stats["bench"], stats["all"]) == (4, 13, 1, 1, 1)

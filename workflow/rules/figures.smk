@@ -1,0 +1,27 @@
+# Figs. 1-13 of the paper, regenerated from the gathered datasets (and, for the snapshot figures, from run
+# files), with the paper's published points marked where its text gives them.
+
+
+rule figure:
+    input:
+        analyses=lambda wc: analyses(FIGURE_EXPERIMENTS[wc.figure]),
+        datasets=lambda wc: datasets(FIGURE_EXPERIMENTS[wc.figure]),
+        runs=figure_runs,
+        reference=[
+            workflow.source_path(f"../../reports/reference/{name}")
+            for name in ("table1.csv", "table2.csv", "text_values.yaml")
+        ],
+    output:
+        "results/figures/{figure}.png",
+    log:
+        "results/logs/figures/{figure}.log",
+    params:
+        survey=survey_json(),
+        reference_dir=lambda wc, input: os.path.dirname(input.reference[0]),
+    resources:
+        mem_mb=2000,
+        runtime=10,
+    conda:
+        "../envs/ringsim.yaml"
+    script:
+        "../scripts/figures.py"

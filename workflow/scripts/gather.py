@@ -1,0 +1,48 @@
+"""Gathers an experiment's run files into one netCDF dataset (ringsim.analysis.gather).
+
+Outside Snakemake:
+    python workflow/scripts/gather.py --config config/config.yaml --experiment friction -o friction.nc
+reads the run files the configuration names under results/runs/ (run them first).
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+# Snakemake runs a copy of this file from .snakemake/scripts/: its `snakemake` object knows the real folder
+_sm = globals().get("snakemake")
+sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__).resolve().parent))
+
+from _script import logged, plan_from_config, write_dataset  # noqa: E402
+
+from ringsim import analysis  # noqa: E402
+from ringsim.survey import experiment_json, survey_info  # noqa: E402
+
+
+def gather(files: list[str], experiment: dict, survey: dict, output: str, log: str | None) -> None:
+    with logged(log) as logger:
+        logger.info("gathering %d run files of experiment %s", len(files), experiment["name"])
+        dataset = analysis.gather(files, experiment, survey)
+        write_dataset(dataset, output)
+        logger.info("wrote %s: %s runs, %.3f CPU-hours", output, dataset.attrs["n_runs"], dataset.attrs["cpu_hours"])
+
+
+def main() -> None:
+    sm = _sm
+    if sm is not None:
+        gather(list(sm.input), json.loads(sm.params.experiment), json.loads(sm.params.survey), sm.output[0], sm.log[0])
+        return
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config", default="config/config.yaml")
+    parser.add_argument("--experiment", required=True)
+    parser.add_argument("-o", "--output", required=True)
+    args = parser.parse_args()
+    survey = plan_from_config(args.config)
+    exp = survey.experiments[args.experiment]
+    files = survey.run_files(exp.name)
+    gather(files, json.loads(experiment_json(survey, exp.name)), survey_info(survey), args.output, None)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,611 @@
+"""The survey's report: ONE self-contained HTML file (figures embedded as data: URIs, the style inline) with
+every table (results/tables/tableN.html) and figure (results/figures/figNN.png), its caption
+(reports/captions/), the paper comparison, the runs and CPU-hours each item rests on, what each effect costs
+(results/bench/effects.json, from `ringsim bench --json`), and the configuration and provenance of the survey.
+The page is reports/template.html with its $placeholders filled in.
+
+Outside Snakemake, in a folder whose results/ holds a finished survey (the experiments of each item are those of
+workflow/rules/common.smk, TABLE_EXPERIMENTS and FIGURE_EXPERIMENTS):
+  python workflow/scripts/report.py --results results --config config/config.yaml -o results/report.html
+  python workflow/scripts/report.py --results /tmp/smokerun/results --config config/smoke.yaml \\
+      --figures /tmp/some_pngs --bench /tmp/bench.json -o /tmp/report.html
+"""
+
+import argparse
+import ast
+import base64
+import datetime
+import html
+import json
+import math
+import os
+import re
+import string
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+# Snakemake runs a copy of this file from .snakemake/scripts/: its `snakemake` object knows the real folder
+_sm = globals().get("snakemake")
+sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__).resolve().parent))
+
+from _script import REPO, logged, plan_from_config  # noqa: E402
+
+PAPER = "Karjalainen, R. and Salo, H. (2004), Gravitational accretion of particles in Saturn's rings"
+PAPER_SHORT = "Karjalainen &amp; Salo (2004)"
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Text
+
+
+def esc(text: Any) -> str:
+    return html.escape(str(text), quote=True)
+
+
+def sig(x: Any, digits: int = 3) -> str:
+    """`digits` significant digits, without an exponent for ordinary magnitudes."""
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return "–"
+    if not math.isfinite(x):
+        return "–"
+    if x == 0:
+        return "0"
+    decimals = max(0, digits - 1 - int(math.floor(math.log10(abs(x)))))
+    return f"{x:.{digits - 1}e}" if decimals > 8 else f"{x:.{decimals}f}"
+
+
+def signed(x: float, decimals: int = 0) -> str:
+    """+1,000 / −1,000, with a true minus sign."""
+    return ("+" if x > 0 else "\u2212" if x < 0 else "±") + f"{abs(x):,.{decimals}f}"
+
+
+def _inline(text: str) -> str:
+    """Escaped text with `code`, **bold**, *emphasis*, x_{sub}, x^{sup} and one-character subscripts (r_p)."""
+    codes: list[str] = []
+
+    def keep(match: re.Match[str]) -> str:
+        codes.append(f"<code>{esc(match.group(1))}</code>")
+        return f"\x00{len(codes) - 1}\x00"
+
+    text = re.sub(r"`([^`]+)`", keep, text)
+    text = esc(text)
+    text = re.sub(r"\*\*(.+?)\*\*", r"<strong>\1</strong>", text)
+    text = re.sub(r"(?<![\w*])\*(?!\s)(.+?)(?<!\s)\*(?![\w*])", r"<em>\1</em>", text)
+    text = re.sub(r"_\{([^{}]+)\}", r"<sub>\1</sub>", text)
+    text = re.sub(r"\^\{([^{}]+)\}", r"<sup>\1</sup>", text)
+    text = re.sub(r"(?<=[^\W_])_([A-Za-z0-9])(?![A-Za-z0-9_])", r"<sub>\1</sub>", text)
+    return re.sub("\x00(\\d+)\x00", lambda m: codes[int(m.group(1))], text)
+
+
+def markdown(text: str) -> tuple[str, str]:
+    """(title, HTML) of a caption: an optional first line '# title', then paragraphs and '- ' lists."""
+    lines = text.strip().splitlines()
+    title = ""
+    if lines and lines[0].startswith("# "):
+        title = lines.pop(0)[2:].strip()
+    blocks = re.split(r"\n\s*\n", "\n".join(lines).strip())
+    out = []
+    for block in (b for b in blocks if b.strip()):
+        rows = [r.strip() for r in block.splitlines()]
+        if all(r.startswith("- ") for r in rows):
+            out.append("<ul>" + "".join(f"<li>{_inline(r[2:])}</li>" for r in rows) + "</ul>")
+        else:
+            out.append(f"<p>{_inline(' '.join(rows))}</p>")
+    return _inline(title), "\n".join(out)
+
+
+def caption(captions_dir: Path, name: str) -> tuple[str, str]:
+    for suffix in (".md", ".txt"):
+        path = captions_dir / f"{name}{suffix}"
+        if path.is_file():
+            return markdown(path.read_text(encoding="utf-8"))
+    raise FileNotFoundError(f"no caption {name}.md or {name}.txt in {captions_dir}")
+
+
+def common_mapping(name: str) -> dict[str, list[str]]:
+    """A dict literal of workflow/rules/common.smk (for a script run on its own)."""
+    text = (REPO / "workflow" / "rules" / "common.smk").read_text(encoding="utf-8")
+    match = re.search(rf"^{name}\s*=\s*(\{{.*?^\}})", text, re.S | re.M)
+    if not match:
+        raise SystemExit(f"report.py: {name} not found in workflow/rules/common.smk")
+    return dict(ast.literal_eval(match.group(1)))
+
+
+def first_existing(candidates: Sequence[str | Path], probe: str, what: str) -> Path:
+    """The first folder holding `probe` (Snakemake's source cache gives a folder named by workflow.source_path
+    without its files, so the one beside these scripts is the last resort)."""
+    for folder in map(Path, candidates):
+        if (folder / probe).is_file():
+            return folder
+    raise FileNotFoundError(f"no {what} ({probe}) in {', '.join(map(str, candidates))}")
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# What each item rests on
+
+
+class Survey:
+    """The analyses' attributes: runs, CPU-hours and provenance per experiment; and the survey's distinct runs
+    (a scene two experiments share is simulated once but counts in each experiment)."""
+
+    def __init__(self, analysis_paths: Sequence[str], run_files: Sequence[str] = ()) -> None:
+        import netCDF4
+        import xarray as xr
+
+        self.distinct_runs = len(set(run_files))
+        self.distinct_hours = 0.0
+        for path in sorted(set(run_files)):
+            with netCDF4.Dataset(path) as run:
+                self.distinct_hours += float(run.getncattr("wall_seconds")) / 3600.0
+
+        self.attrs: dict[str, dict[str, Any]] = {}
+        self.values: dict[str, list[str]] = {}
+        self.a_km: dict[str, list[int]] = {}
+        for path in analysis_paths:
+            with xr.open_dataset(path) as ds:
+                name = str(ds.attrs.get("experiment") or Path(path).stem)
+                self.attrs[name] = dict(ds.attrs)
+                self.values[name] = [str(v) for v in ds["value"].values]
+                self.a_km[name] = [int(a) for a in ds["a_km"].values]
+
+    def total_text(self, experiments: Sequence[str]) -> str:
+        """The survey's size: distinct simulations and their CPU-hours when the run files are known."""
+        if self.distinct_runs:
+            return (
+                f"{self.distinct_runs} simulations ({self.runs(experiments)} run points of {len(experiments)} "
+                f"experiments, shared scenes simulated once), {sig(self.distinct_hours)} CPU-hours"
+            )
+        return (
+            f"{self.runs(experiments)} runs of {len(experiments)} experiments, {sig(self.hours(experiments))} CPU-hours"
+        )
+
+    def runs(self, experiments: Sequence[str]) -> int:
+        return sum(int(self.attrs[e].get("n_runs", 0)) for e in experiments if e in self.attrs)
+
+    def hours(self, experiments: Sequence[str]) -> float:
+        return sum(float(self.attrs[e].get("cpu_hours", 0.0)) for e in experiments if e in self.attrs)
+
+    def distinct(self, key: str) -> list[str]:
+        return sorted({str(a.get(key, "")) for a in self.attrs.values() if a.get(key, "") != ""})
+
+    def rests_on(self, experiments: Sequence[str], label: str, reduced: bool) -> str:
+        missing = [e for e in experiments if e not in self.attrs]
+        if missing:
+            raise ValueError(f"no analysis of {', '.join(missing)} among the inputs")
+        which = ", ".join(experiments)
+        survey = f"{esc(label)}" + (" (reduced: see the banner)" if reduced else "")
+        return (
+            f'<p class="rests">{survey}; rests on: {self.runs(experiments)} runs (experiments {esc(which)}), '
+            f"{sig(self.hours(experiments))} CPU-hours.</p>"
+        )
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Sections
+
+
+def _num(row: Mapping[str, Any], key: str) -> float:
+    try:
+        value = float(row.get(key, math.nan))
+    except (TypeError, ValueError):
+        return math.nan
+    return value
+
+
+def comparison_note(table: str, csv_path: Path) -> str:
+    """A sentence on how ours compares with the paper, from the table's CSV."""
+    import csv
+
+    with csv_path.open(encoding="utf-8", newline="") as f:
+        rows = list(csv.DictReader(f))
+    source = f"The paper's values: {PAPER_SHORT}, Table {table[-1]}, as transcribed in reports/reference/{table}.csv"
+    if table in ("table1", "table2"):
+        parts = []
+        compared = [r for r in rows if math.isfinite(_num(r, "begins_km_paper"))]
+        for kind, what in (("begins", "accretion begins"), ("continuous", "continuous accretion")):
+            diffs = [_num(r, f"{kind}_km_diff") for r in compared]
+            diffs = [d for d in diffs if math.isfinite(d)]
+            if diffs:
+                mean = sum(diffs) / len(diffs)
+                parts.append(
+                    f"{what}: found in {len(diffs)} of these rows, ours − paper from {signed(min(diffs))} to "
+                    f"{signed(max(diffs))} km (mean {signed(mean)} km)"
+                )
+            else:
+                parts.append(f"{what}: not found within this survey's grid in any of them")
+        text = (
+            f"{len(compared)} of the {len(rows)} rows have a value in the paper; " + "; ".join(parts) + ". "
+            "A positive difference means accretion farther out than in the paper."
+        )
+    elif table == "table3":
+        diffs = [_num(r, "L_over_lambda_cr_diff") for r in rows]
+        diffs = [d for d in diffs if math.isfinite(d)]
+        at = sorted({r["a_km"] for r in rows})
+        text = (
+            "Only L/λ<sub>cr</sub> is compared (the other columns of the paper's Table 3 are held out of our copy); "
+            + (
+                f"ours − paper from {signed(min(diffs), 2)} to {signed(max(diffs), 2)} over {len(diffs)} rows"
+                if diffs
+                else "no row has a value of both"
+            )
+            + f", ours at a = {', '.join(f'{int(a):,}' for a in at)} km, the paper's at 130,000 km."
+        )
+    else:
+        text = (
+            "Nothing is compared: the paper's Table 4 is held out of our copy of the paper, as an independent "
+            "check of the simulator."
+        )
+        source = f"The paper: {PAPER_SHORT}, Table 4 (values held out)"
+    return f'<p class="note">Paper comparison. {text} {source}.</p>'
+
+
+def table_section(
+    table: str,
+    tables: Mapping[str, Path],
+    captions_dir: Path,
+    survey: Survey,
+    experiments: Sequence[str],
+    label: str,
+    reduced: bool,
+) -> tuple[str, str]:
+    title, text = caption(captions_dir, table)
+    fragment = tables[f"{table}.html"].read_text(encoding="utf-8")
+    heading = f"Table {int(table[5:])}. {title}"
+    body = (
+        f'<section class="item" id="{table}">\n<h3>{heading}</h3>\n<div class="scroll">\n{fragment}</div>\n'
+        f'<div class="caption">{text}</div>\n{comparison_note(table, tables[f"{table}.csv"])}\n'
+        f"{survey.rests_on(experiments, label, reduced)}\n</section>"
+    )
+    return heading, body
+
+
+def figure_section(
+    figure: str,
+    png: Path,
+    captions_dir: Path,
+    survey: Survey,
+    experiments: Sequence[str],
+    label: str,
+    reduced: bool,
+) -> tuple[str, str]:
+    title, text = caption(captions_dir, figure)
+    data = png.read_bytes()
+    if not data.startswith(b"\x89PNG\r\n\x1a\n"):
+        raise ValueError(f"{png} is not a PNG file")
+    uri = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+    heading = f"Figure {int(figure[3:])}. {title}"
+    body = (
+        f'<section class="item" id="{figure}">\n<h3>{heading}</h3>\n<figure>\n'
+        f'<img src="{uri}" alt="{esc(re.sub("<[^>]+>", "", heading))}">\n'
+        f"<figcaption>{text}</figcaption>\n</figure>\n{survey.rests_on(experiments, label, reduced)}\n</section>"
+    )
+    return heading, body
+
+
+def bench_section(bench_path: Path, label: str) -> str:
+    data = json.loads(bench_path.read_text(encoding="utf-8"))
+    results = data if isinstance(data, list) else [data]
+    parts = [
+        "<p>Wall time per orbital period of the standard scene with one effect switched at a time "
+        "(<code>ringsim bench</code>, paper mode). Each ratio is the variant's time over that of the variant it "
+        "is compared with, measured in the same process, so a shared or throttled machine shifts all numbers "
+        "alike; the counters are those of one run: impacts, contact-pair and gravity-pair evaluations.</p>"
+    ]
+    for k, res in enumerate(results):
+        if not isinstance(res, dict) or "variants" not in res:
+            raise ValueError(f"{bench_path}: expected the output of `ringsim bench --json` (a dict with 'variants')")
+        variants = res["variants"]
+        if isinstance(variants, dict):
+            items = list(variants.items())
+        else:
+            items = [(str(v.get("name", v.get("variant", i))), v) for i, v in enumerate(variants)]
+        cap = (
+            f"<strong>What each effect costs{f' ({k + 1})' if len(results) > 1 else ''}.</strong> "
+            f"a = {float(res.get('a_km', math.nan)):,.0f} km, {esc(res.get('mode', ''))} mode, median of "
+            f"{esc(res.get('repeats', '?'))} runs of {sig(res.get('orbits_per_run'))} orbits each; CPU: "
+            f'{esc(res.get("cpu", "unknown"))}. Measured for the <span class="survey">{esc(label)}</span> with '
+            "its bench settings (the scene is the paper's standard case whatever the survey)."
+        )
+        rows = []
+        for name, row in items:
+            rows.append(
+                f'<tr><td class="label">{esc(name)}</td><td class="num">{sig(row.get("s_per_orbit"))}</td>'
+                f'<td class="num">{sig(row.get("ratio"))}</td><td>{esc(row.get("relative_to", ""))}</td>'
+                f'<td class="num">{_count(row.get("impacts"))}</td><td class="num">{_count(row.get("contact_pairs"))}'
+                f'</td><td class="num">{_count(row.get("gravity_pairs"))}</td></tr>'
+            )
+        parts.append(
+            f'<div class="scroll"><table class="ringsim-table bench"><caption>{cap}</caption><thead><tr>'
+            "<th>Variant</th><th>Wall time [s per orbit]</th><th>Ratio</th><th>Relative to</th><th>Impacts</th>"
+            "<th>Contact pairs</th><th>Gravity pairs</th></tr></thead><tbody>"
+            + "".join(rows)
+            + "</tbody></table></div>"
+        )
+    return "\n".join(parts)
+
+
+def _count(x: Any) -> str:
+    try:
+        return f"{int(x):,}"
+    except (TypeError, ValueError):
+        return "–"
+
+
+def compact_json(value: Any, indent: int = 0, width: int = 100) -> str:
+    """Pretty-printed JSON that keeps a list or mapping on one line when it fits in `width` characters."""
+    flat = json.dumps(value, sort_keys=True)
+    if not isinstance(value, (dict, list)) or len(flat) + indent <= width:
+        return flat
+    pad = " " * (indent + 2)
+    if isinstance(value, dict):
+        items = [
+            f"{pad}{json.dumps(k)}: {compact_json(v, indent + 2, width).lstrip()}" for k, v in sorted(value.items())
+        ]
+        return "{\n" + ",\n".join(items) + "\n" + " " * indent + "}"
+    items = [pad + compact_json(v, indent + 2, width).lstrip() for v in value]
+    return "[\n" + ",\n".join(items) + "\n" + " " * indent + "]"
+
+
+def bootstrap_text(settings: Mapping[str, Any]) -> str:
+    if not settings:
+        return "–"
+    return (
+        f"{int(settings.get('samples', 0))} resamples of the seeds, {float(settings.get('confidence', 0)):.0%} "
+        f"intervals, random seed {esc(settings.get('seed', '–'))}"
+    )
+
+
+def provenance_section(survey: Survey, config_json: str, info: Mapping[str, Any], built: str) -> str:
+    names = list(survey.attrs)
+    items = [
+        ("Survey", f"{esc(info.get('label', ''))} (<code>{esc(info.get('survey', ''))}</code>)"),
+        ("Reduced", esc(info.get("reduced") or "no: the paper's survey")),
+        ("ringsim version", esc(", ".join(survey.distinct("ringsim_version")) or "unknown")),
+        ("git commit", esc(", ".join(survey.distinct("git_commit")) or "unknown")),
+        ("CPU", esc("; ".join(survey.distinct("cpu")) or "unknown")),
+        ("Runs", esc(survey.total_text(names))),
+        ("Bootstrap", bootstrap_text(info.get("bootstrap", {}))),
+        ("Report built", esc(built)),
+    ]
+    dl = "".join(f"<dt>{k}</dt><dd>{v}</dd>" for k, v in items)
+    described = any(survey.attrs[name].get("description") for name in names)
+    rows = []
+    for name in names:
+        a = survey.attrs[name]
+        values = survey.values[name]
+        a_km = survey.a_km[name]
+        where = f"{min(a_km):,}–{max(a_km):,}" if len(a_km) > 1 else f"{a_km[0]:,}" if a_km else "–"
+        dim = str(a.get("dim", "") or "")
+        varies = f"{esc(dim)}: {esc(', '.join(values))}" if dim else "–"
+        rows.append(
+            f'<tr><td class="label"><code>{esc(name)}</code></td>'
+            + (f"<td>{esc(a.get('description', ''))}</td>" if described else "")
+            + f'<td>{varies}</td><td class="num">{where}</td>'
+            f'<td class="num">{int(a.get("n_runs", 0))}</td><td class="num">{sig(a.get("cpu_hours"))}</td></tr>'
+        )
+    table = (
+        '<div class="scroll"><table class="ringsim-table experiments"><caption><strong>Experiments.</strong> '
+        "Values, distances, runs and CPU-hours of each experiment (from its analysis).</caption><thead><tr>"
+        "<th>Experiment</th>"
+        + ("<th>Description</th>" if described else "")
+        + "<th>Varies: values</th><th>a [km]</th><th>Runs</th><th>CPU-hours</th></tr></thead><tbody>"
+        + "".join(rows)
+        + "</tbody></table></div>"
+    )
+    config = compact_json(json.loads(config_json))
+    return (
+        f'<dl class="provenance">{dl}</dl>\n{table}\n<h3>The configuration</h3>\n'
+        "<p class=\"note\">The survey's configuration as the workflow ran it, validated, with the schema's "
+        f"defaults filled in (JSON).</p>\n<pre>{esc(config)}</pre>"
+    )
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# The report
+
+
+def write_report(
+    tables: Sequence[str],
+    figures: Sequence[str],
+    analyses: Sequence[str],
+    bench: str,
+    config_json: str,
+    table_experiments: Mapping[str, Sequence[str]],
+    figure_experiments: Mapping[str, Sequence[str]],
+    captions_dirs: Sequence[str],
+    template_paths: Sequence[str],
+    info: Mapping[str, Any] | None,
+    output: str,
+    log: str | None,
+    run_files: Sequence[str] = (),
+) -> None:
+    with logged(log) as logger:
+        captions_dir = first_existing([*captions_dirs, REPO / "reports" / "captions"], "fig01.md", "captions")
+        template_file = next(
+            (
+                Path(p)
+                for p in [*template_paths, REPO / "reports" / "template.html"]
+                if Path(p).is_file() and Path(p).stat().st_size > 0
+            ),
+            None,
+        )
+        if template_file is None:
+            raise FileNotFoundError(f"no report template in {', '.join(template_paths)}")
+        survey = Survey(analyses, run_files)
+        if not info:
+            first = next(iter(survey.attrs.values()))
+            info = json.loads(first["survey_json"])
+        label, reduced_text = str(info.get("label", "")), str(info.get("reduced") or "")
+        logger.info(
+            "report of the %s: %d analyses, %d tables, %d figures; captions from %s, template %s",
+            label,
+            len(analyses),
+            len(tables),
+            len(figures),
+            captions_dir,
+            template_file,
+        )
+        table_files = {Path(p).name: Path(p) for p in tables}
+        figure_files = {Path(p).stem: Path(p) for p in figures}
+        missing = [
+            f"{t}.{ext}"
+            for t in table_experiments
+            for ext in ("csv", "html")
+            if f"{t}.{ext}" not in table_files or not table_files[f"{t}.{ext}"].is_file()
+        ]
+        missing += [f"{f}.png" for f in figure_experiments if f not in figure_files or not figure_files[f].is_file()]
+        if missing:
+            raise FileNotFoundError("the report needs " + ", ".join(missing))
+
+        contents: list[tuple[str, str, list[tuple[str, str]]]] = []
+        body: list[str] = []
+        names = list(survey.attrs)
+        built = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+        versions = ", ".join(survey.distinct("ringsim_version")) or "unknown"
+        commits = ", ".join(survey.distinct("git_commit")) or "unknown"
+
+        summary = (
+            f"<p>Tables 1–4 and Figs. 1–13 of {esc(PAPER)}, regenerated by ringsim from the "
+            f"<strong>{esc(label)}</strong>: {survey.total_text(names)}. The paper's published values stand "
+            "beside ours, with the "
+            "difference ours − paper; each item says what it rests on. The paper's values come from its text "
+            "(reports/reference/); the rest of its Table 3 and all of its Table 4 are held out of our copy as an "
+            "independent check.</p>"
+        )
+        contents.append(("summary", "Summary", []))
+        body.append(f'<section id="summary">\n<h2>Summary</h2>\n{summary}\n</section>')
+
+        entries = []
+        parts = ['<section id="tables">\n<h2>Tables</h2>']
+        for table, experiments in table_experiments.items():
+            heading, html_text = table_section(
+                table, table_files, captions_dir, survey, experiments, label, bool(reduced_text)
+            )
+            parts.append(html_text)
+            entries.append((table, heading))
+        parts.append("</section>")
+        body.append("\n".join(parts))
+        contents.append(("tables", "Tables", entries))
+
+        entries = []
+        parts = ['<section id="figures">\n<h2>Figures</h2>']
+        for figure, experiments in figure_experiments.items():
+            heading, html_text = figure_section(
+                figure, figure_files[figure], captions_dir, survey, experiments, label, bool(reduced_text)
+            )
+            parts.append(html_text)
+            entries.append((figure, heading))
+        parts.append("</section>")
+        body.append("\n".join(parts))
+        contents.append(("figures", "Figures", entries))
+
+        body.append(
+            f'<section id="costs">\n<h2>What each effect costs</h2>\n{bench_section(Path(bench), label)}\n</section>'
+        )
+        contents.append(("costs", "What each effect costs", []))
+        body.append(
+            '<section id="provenance">\n<h2>Configuration and provenance</h2>\n'
+            f"{provenance_section(survey, config_json, info, built)}\n</section>"
+        )
+        contents.append(("provenance", "Configuration and provenance", []))
+
+        toc = ["<nav><h2>Contents</h2><ol>"]
+        for anchor, text, sub in contents:
+            toc.append(f'<li><a href="#{anchor}">{text}</a>')
+            if sub:
+                toc.append("<ol>" + "".join(f'<li><a href="#{a}">{t}</a></li>' for a, t in sub) + "</ol>")
+            toc.append("</li>")
+        toc.append("</ol></nav>")
+
+        banner = ""
+        if reduced_text:
+            banner = (
+                f'<div class="banner"><strong>Reduced survey</strong> — {esc(reduced_text)}. Every number '
+                "below comes from this reduced survey, not from a survey of the paper's size.</div>"
+            )
+        template = string.Template(template_file.read_text(encoding="utf-8"))
+        page = template.substitute(
+            title=esc(f"ringsim report: {label}"),
+            heading=f"Gravitational accretion in Saturn's rings: {esc(label)}",
+            subtitle=(
+                f"A reproduction of {PAPER_SHORT} · ringsim {esc(versions)}, commit {esc(commits)} · built {esc(built)}"
+            ),
+            banner=banner,
+            contents="\n".join(toc),
+            body="\n".join(body),
+            footer=(
+                f"ringsim {esc(versions)} ({esc(commits)}) · {esc(label)} · {survey.total_text(names)} · "
+                f"built {esc(built)}"
+            ),
+        )
+        out = Path(output)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
+        try:
+            tmp.write_text(page, encoding="utf-8")
+            os.replace(tmp, out)
+        finally:
+            tmp.unlink(missing_ok=True)
+        logger.info("wrote %s (%.1f MB)", output, out.stat().st_size / 1e6)
+
+
+def main() -> None:
+    sm = _sm
+    if sm is not None:
+        write_report(
+            list(sm.input.tables),
+            list(sm.input.figures),
+            list(sm.input.analyses),
+            sm.input.bench,
+            sm.params.config,
+            dict(sm.params.table_experiments),
+            dict(sm.params.figure_experiments),
+            [sm.params.captions_dir],
+            [sm.input.template],
+            json.loads(sm.params.survey),
+            sm.output[0],
+            sm.log[0],
+            list(sm.input.runs),
+        )
+        return
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--results", default="results", help="the survey's results folder (default: results)")
+    parser.add_argument("--config", required=True, help="the survey's configuration file (e.g. config/smoke.yaml)")
+    parser.add_argument("--figures", help="folder of fig01.png ... fig13.png (default: RESULTS/figures)")
+    parser.add_argument("--tables", help="folder of tableN.csv/.html (default: RESULTS/tables)")
+    parser.add_argument("--bench", help="ringsim bench --json output (default: RESULTS/bench/effects.json)")
+    parser.add_argument("--captions", default=str(REPO / "reports" / "captions"), help="the captions folder")
+    parser.add_argument("--template", default=str(REPO / "reports" / "template.html"), help="the page skeleton")
+    parser.add_argument("-o", "--output", help="the report (default: RESULTS/report.html)")
+    args = parser.parse_args()
+    from ringsim.survey import survey_info
+
+    plan = plan_from_config(args.config)
+    results = Path(args.results)
+    tables_dir = Path(args.tables) if args.tables else results / "tables"
+    figures_dir = Path(args.figures) if args.figures else results / "figures"
+    table_experiments = common_mapping("TABLE_EXPERIMENTS")
+    figure_experiments = common_mapping("FIGURE_EXPERIMENTS")
+    write_report(
+        [str(tables_dir / f"{t}.{ext}") for t in table_experiments for ext in ("csv", "html")],
+        [str(figures_dir / f"{f}.png") for f in figure_experiments],
+        [str(results / "analysis" / f"{name}.nc") for name in plan.experiments],
+        args.bench or str(results / "bench" / "effects.json"),
+        json.dumps(plan.config, sort_keys=True),
+        table_experiments,
+        figure_experiments,
+        [args.captions],
+        [args.template],
+        survey_info(plan),
+        args.output or str(results / "report.html"),
+        None,
+        [str(results.parent / run.path) for run in plan.runs.values()],
+    )
+
+
+if __name__ == "__main__":
+    main()
