@@ -1,19 +1,8 @@
-# Helpers shared by the rules: the validated survey plan, the files each table and figure reads, and the
-# resources of a run. The plan comes from ringsim.survey (also used by the scripts run on their own).
+# Helpers shared by the rules: the files each table and figure reads, a run's parameters and resources. They
+# use SURVEY, the validated plan the Snakefile made with ringsim.survey (which the scripts use on their own too).
 
 import json
 import os
-import sys
-
-from ringsim import survey as ringsim_survey
-
-SCHEMA = workflow.source_path("../../config/schema.yaml")
-
-try:
-    config = ringsim_survey.validate_config(config, SCHEMA)
-    SURVEY = ringsim_survey.plan(config)
-except ringsim_survey.ConfigError as err:
-    sys.exit(f"ringsim: {err}")
 
 EXPERIMENTS = list(SURVEY.experiments)
 TABLES = ["table1", "table2", "table3", "table4"]
