@@ -320,6 +320,21 @@ class Engine final : public Simulation {
     return std::numeric_limits<double>::infinity();
   }
 
+  // A pair's nearest-image separation, relative velocity and first-stage relative acceleration at the
+  // piece start (shear offset sh), and the distance at which it touches.
+  struct PairMotion {
+    Vec3 r0, v0, a0;
+    double reach;
+  };
+  PairMotion motion_of(const ContactPair& p, double sh) const {
+    double dx = st_.pos(p.i, 0) - st_.pos(p.j, 0), dy = st_.pos(p.i, 1) - st_.pos(p.j, 1);
+    double dvy = st_.vel(p.i, 1) - st_.vel(p.j, 1);
+    box_.nearest(sh, dx, dy, dvy);
+    return {Vec3(dx, dy, st_.pos(p.i, 2) - st_.pos(p.j, 2)),
+            Vec3(st_.vel(p.i, 0) - st_.vel(p.j, 0), dvy, st_.vel(p.i, 2) - st_.vel(p.j, 2)),
+            (acc1_.row(p.i) - acc1_.row(p.j)).transpose(), st_.radius(p.i) + st_.radius(p.j)};
+  }
+
   // Earliest first touch among the newly met damped pairs, from their motion at t to second order
   // (R0 + V0 s + A0 s²/2, A0 without their own contact force); +inf if none lies past the
   // first onset_accept·dt of the piece (a touch that close to its start costs nothing to take).
@@ -329,13 +344,8 @@ class Engine final : public Simulation {
     for (auto k : new_pending_) {
       const auto& p = neighbours_.pairs[k];
       if (p.gamma == 0.0) continue;  // an elastic contact's force starts at zero: nothing jumps
-      double dx = st_.pos(p.i, 0) - st_.pos(p.j, 0), dy = st_.pos(p.i, 1) - st_.pos(p.j, 1);
-      double dvy = st_.vel(p.i, 1) - st_.vel(p.j, 1);
-      box_.nearest(sh, dx, dy, dvy);
-      const Vec3 r0(dx, dy, st_.pos(p.i, 2) - st_.pos(p.j, 2));
-      const Vec3 v0(st_.vel(p.i, 0) - st_.vel(p.j, 0), dvy, st_.vel(p.i, 2) - st_.vel(p.j, 2));
-      const Vec3 a0 = (acc1_.row(p.i) - acc1_.row(p.j)).transpose();
-      const double s = first_touch(r0, v0, a0, st_.radius(p.i) + st_.radius(p.j), h);
+      const PairMotion m = motion_of(p, sh);
+      const double s = first_touch(m.r0, m.v0, m.a0, m.reach, h);
       if (s < earliest) earliest = s;
     }
     return earliest > onset_accept * setup_.dt ? earliest : std::numeric_limits<double>::infinity();
@@ -351,19 +361,13 @@ class Engine final : public Simulation {
     double earliest = std::numeric_limits<double>::infinity();
     for (const auto& p : neighbours_.pairs) {
       if (p.active) continue;
-      double dx = st_.pos(p.i, 0) - st_.pos(p.j, 0), dy = st_.pos(p.i, 1) - st_.pos(p.j, 1);
-      double dvy = st_.vel(p.i, 1) - st_.vel(p.j, 1);
-      box_.nearest(sh, dx, dy, dvy);
-      const Vec3 r0(dx, dy, st_.pos(p.i, 2) - st_.pos(p.j, 2));
-      const Vec3 v0(st_.vel(p.i, 0) - st_.vel(p.j, 0), dvy, st_.vel(p.i, 2) - st_.vel(p.j, 2));
-      const Vec3 a0 = (acc1_.row(p.i) - acc1_.row(p.j)).transpose();
-      const double reach = st_.radius(p.i) + st_.radius(p.j);
+      const PairMotion m = motion_of(p, sh);
       const double horizon = std::min(h, earliest);
-      if (r0.norm() - reach > v0.norm() * horizon + 0.5 * a0.norm() * horizon * horizon) continue;
-      const double s = first_touch(r0, v0, a0, reach, horizon);
+      if (m.r0.norm() - m.reach > m.v0.norm() * horizon + 0.5 * m.a0.norm() * horizon * horizon) continue;
+      const double s = first_touch(m.r0, m.v0, m.a0, m.reach, horizon);
       if (!(s < earliest)) continue;
-      const Vec3 r = r0 + s * v0 + (0.5 * s * s) * a0;
-      const double vn = (v0 + s * a0).dot(r) / r.norm();
+      const Vec3 r = m.r0 + s * m.v0 + (0.5 * s * s) * m.a0;
+      const double vn = (m.v0 + s * m.a0).dot(r) / r.norm();
       if (restitution_.gamma_at_onset(-vn) == 0.0) continue;
       earliest = s;
     }

@@ -399,9 +399,14 @@ def build_dataset(sim: Simulation, sampler: Sampler, settings: RunSettings, wall
 
 
 def write_atomic(dataset: Any, output: Path) -> None:
-    """Writes to a temporary name beside the output, then renames: the output appears only complete."""
+    """Writes to a temporary name beside the output, then renames: the output appears only complete. Numeric
+    arrays are compressed (netCDF4 cannot compress variable-length strings)."""
     tmp = output.with_name(f".{output.name}.tmp-{os.getpid()}")
-    encoding = {name: {"zlib": True, "complevel": 4} for name in dataset.data_vars if dataset[name].ndim > 0}
+    encoding = {
+        name: {"zlib": True, "complevel": 4}
+        for name, var in dataset.data_vars.items()
+        if var.ndim > 0 and np.issubdtype(var.dtype, np.number)
+    }
     try:
         dataset.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
         os.replace(tmp, output)

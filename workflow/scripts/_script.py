@@ -45,21 +45,9 @@ def plan_from_config(config_path: str) -> Any:
 
 
 def write_dataset(dataset: Any, output: str) -> None:
-    """Compressed netCDF4, written to a temporary name and renamed: the output appears only complete."""
-    import os
-
-    import numpy as np
+    """ringsim.run.write_atomic into a folder made if needed: the output appears only complete."""
+    from ringsim.run import write_atomic
 
     out = Path(output)
     out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_name(f".{out.name}.tmp-{os.getpid()}")
-    encoding = {
-        name: {"zlib": True, "complevel": 4}
-        for name, var in dataset.data_vars.items()
-        if var.ndim > 0 and np.issubdtype(var.dtype, np.number)
-    }
-    try:
-        dataset.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=encoding)
-        os.replace(tmp, out)
-    finally:
-        tmp.unlink(missing_ok=True)
+    write_atomic(dataset, out)
