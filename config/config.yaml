@@ -21,7 +21,17 @@ run:
 a_km: [130000, 140000, 150000]
 bootstrap: {samples: 1000, confidence: 0.68, seed: 1}
 steady_state: {a_km: 130000}
-bench: {orbits: 0.1, repeats: 3}
+bench:
+  orbits: 0.1
+  repeats: 3
+  accuracy:                      # the study's quick size: ~1-2 minutes of one core
+    size: quick
+    orbits: 0.05
+    repeats: 3
+    samples: 10
+    speeds: [0.0002, 0.001, 0.005]
+    energy_orbits: 2.0
+    aggregate_orbits: 1.5
 snapshot_figures: {seed: 1}
 
 experiments:

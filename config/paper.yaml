@@ -14,7 +14,17 @@ run:
 a_km: {start: 120000, stop: 150000, step: 1000}
 bootstrap: {samples: 2000, confidence: 0.68, seed: 1}
 steady_state: {a_km: 130000}
-bench: {orbits: 0.2, repeats: 5}
+bench:
+  orbits: 0.2
+  repeats: 5
+  accuracy:                      # the study's full size: ~5 minutes of one core
+    size: full
+    orbits: 0.2
+    repeats: 5
+    samples: 20
+    speeds: [0.0002, 0.0005, 0.001, 0.002, 0.005]
+    energy_orbits: 10.0
+    aggregate_orbits: 3.0
 snapshot_figures: {seed: 1}
 
 experiments:

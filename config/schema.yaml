@@ -151,10 +151,59 @@ properties:
     type: object
     additionalProperties: false
     default: {}
-    description: the effect-cost benchmark (ringsim bench) shown in the report
+    description: the benchmarks shown in the report, what each effect costs (ringsim bench) and accuracy against cost
     properties:
       orbits: {type: number, exclusiveMinimum: 0, maximum: 10, default: 0.2, description: orbits per timed run}
       repeats: {type: integer, minimum: 1, maximum: 50, default: 3, description: timed runs per variant (median)}
+      accuracy:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: >-
+          the accuracy-versus-cost study (ringsim bench --study accuracy, rule accuracy_cost): every numerical knob's
+          cost per orbit of the standard scene against its errors; the defaults are the study's quick size
+        properties:
+          size:
+            type: string
+            enum: [smoke, quick, full]
+            default: quick
+            description: the study's size (ringsim.bench.SIZES); the keys below replace its numbers
+          orbits:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 10
+            default: 0.05
+            description: orbits per timed run of the standard scene (the interval of the c_total deviation)
+          repeats:
+            type: integer
+            minimum: 1
+            maximum: 50
+            default: 3
+            description: interleaved timed runs per knob value, the median is reported
+          samples:
+            type: integer
+            minimum: 1
+            maximum: 1000
+            default: 10
+            description: c_total samples per timed run (between its chunks, outside the timed core calls)
+          speeds:
+            type: array
+            minItems: 1
+            items: {type: number, exclusiveMinimum: 0, maximum: 0.1, description: "normal speed at the touch, m/s"}
+            default: [0.0002, 0.001, 0.005]
+            description: speeds of the head-on two-body impacts of the eps_n error, m/s
+          energy_orbits:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 2.0
+            description: orbits of the contact-free gravitating cluster whose energy integral drift is measured
+          aggregate_orbits:
+            type: number
+            exclusiveMinimum: 0
+            maximum: 100
+            default: 1.5
+            description: orbits of the prepared aggregate whose spin (Fig. 13's measure) is compared
   snapshot_figures:
     type: object
     additionalProperties: false

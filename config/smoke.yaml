@@ -20,7 +20,17 @@ run:
 a_km: [140000, 170000]
 bootstrap: {samples: 50, confidence: 0.68, seed: 1}
 steady_state: {a_km: 140000}
-bench: {orbits: 0.01, repeats: 1}
+bench:
+  orbits: 0.01
+  repeats: 1
+  accuracy:                      # the study's smoke size: seconds, its numbers mean nothing
+    size: smoke
+    orbits: 0.002
+    repeats: 3
+    samples: 2
+    speeds: [0.001]
+    energy_orbits: 0.2
+    aggregate_orbits: 0.1
 snapshot_figures: {seed: 1}
 
 experiments:

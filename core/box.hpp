@@ -26,13 +26,13 @@ struct ShearingBox {
   // Turns R_i − R_j into the separation from j's nearest image (and V_i − V_j into the relative
   // velocity of that image). Branch-free so that pair loops vectorise; positions may lie slightly
   // outside the box within an RK4 step.
-  static inline void nearest(double L, double half, double s, double shear_velocity, double& dx, double& dy,
-                             double& dvy) {
-    const double n = static_cast<double>(dx > half) - static_cast<double>(dx < -half);
+  template <class Real>
+  static inline void nearest(Real L, Real half, Real s, Real shear_velocity, Real& dx, Real& dy, Real& dvy) {
+    const Real n = static_cast<Real>(dx > half) - static_cast<Real>(dx < -half);
     dx -= n * L;
     dy += n * s;
     dvy += n * shear_velocity;
-    dy -= L * (static_cast<double>(dy > half) - static_cast<double>(dy < -half));
+    dy -= L * (static_cast<Real>(dy > half) - static_cast<Real>(dy < -half));
   }
   void nearest(double s, double& dx, double& dy, double& dvy) const {
     nearest(L, half, s, shear_velocity, dx, dy, dvy);

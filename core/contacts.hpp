@@ -36,6 +36,12 @@ struct ContactWork {
   double max_overlap = 0.0;  // ξ/(r_i + r_j)
   std::uint32_t max_overlap_i = 0, max_overlap_j = 0;
   double max_onset_speed = 0.0;                     // m s^-1, normal approach speed
+  // An onset deeper than two steps of its approach (ξ > 2 v_n dt + 1e-6 (r_i + r_j)): paper mode begins every
+  // contact within one step of the touch (the 1e-6 covers a touch from rest, ½ a dt² ~ 1e-7 m under the
+  // layer's gravity), so in fast mode it is a contact the gap test missed (or particles placed overlapping);
+  // a missed one is ~ v_n ΔT = 40 v_n dt deep.
+  double step = 0.0;                                // s, dt
+  std::int64_t deep_onsets = 0;
   std::vector<std::size_t>* new_pending = nullptr;  // receives pairs that become pending
   std::vector<ImpactEvent>* impacts = nullptr;      // receives the onsets
 };
@@ -62,13 +68,13 @@ inline double first_touch(const Vec3& r0, const Vec3& v0, const Vec3& a0, double
 }
 
 template <class Restitution, class Friction>
-void add_contact_forces(NeighbourList& list, const ParticleState& st, const Vec3Array& pos, const Vec3Array& vel,
-                        const Vec3Array& spin, const ShearingBox& box, double s, double frame_spin, double omega0_sq,
-                        const Restitution& restitution, const Friction& friction, Stage stage, Vec3Array& acc,
-                        Vec3Array& dspin, ContactWork& work) {
-  work.pair_evaluations += static_cast<std::int64_t>(list.pairs.size());
-  for (std::size_t k = 0; k < list.pairs.size(); ++k) {
-    auto& p = list.pairs[k];
+void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
+                        const Vec3Array& vel, const Vec3Array& spin, const ShearingBox& box, double s,
+                        double frame_spin, double omega0_sq, const Restitution& restitution, const Friction& friction,
+                        Stage stage, Vec3Array& acc, Vec3Array& dspin, ContactWork& work) {
+  work.pair_evaluations += static_cast<std::int64_t>(pairs.size());
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    auto& p = pairs[k];
     const auto i = p.i, j = p.j;
     double dx = pos(i, 0) - pos(j, 0), dy = pos(i, 1) - pos(j, 1), dvy = vel(i, 1) - vel(j, 1);
     const double dz = pos(i, 2) - pos(j, 2);
@@ -91,6 +97,7 @@ void add_contact_forces(NeighbourList& list, const ParticleState& st, const Vec3
         p.active = true;
         ++work.onsets;
         work.max_onset_speed = std::max(work.max_onset_speed, -vn);
+        if (xi > 2.0 * std::abs(vn) * work.step + 1e-6 * reach) ++work.deep_onsets;
         if (work.impacts) work.impacts->push_back({i, j, -vn});
       }
       p.pending = false;

@@ -18,6 +18,12 @@ struct Counters {
   std::int64_t max_overlap_j = -1;
   std::int64_t max_overlap_step = -1;
   double max_onset_speed = 0.0;                // m s^-1, fastest normal approach at a contact onset
+  // Fast mode (zero in paper mode but deep_onsets)
+  std::int64_t deep_onsets = 0;                // contacts begun deeper than two steps of approach (see ContactWork)
+  std::int64_t busy_particle_steps = 0;        // particle-steps sub-stepped by RK4 (paper mode: all, N per step)
+  std::int64_t free_particle_steps = 0;        // particles advanced in one exact step over a fast step
+  std::int64_t fast_steps = 0;                 // fast steps (one per gravity interval, or shorter pieces)
+  std::int64_t fast_redos = 0;                 // fast steps redone with more particles busy (a pair met unforeseen)
   double wall_seconds = 0.0;                   // s, inside advance()
 };
 

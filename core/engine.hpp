@@ -1,6 +1,9 @@
 #pragma once
 // The engine: RK4 at a fixed step over Hill's equations, impacts and (policy) self-gravity.
 // Paper mode of Karjalainen & Salo (2004): every particle every step, gravity refreshed every ΔT.
+// Fast mode (the same equations): over each gravity interval ΔT the particles that cannot touch anything
+// (gap_test.hpp) move in one exact step of Hill's equations under gravity's linear expansion
+// (Frame::free_step); only the others, the busy group, are sub-stepped by the same RK4 as paper mode.
 //
 // Policies (chosen once per scene by make_simulation):
 //   Frame       HillFrame | InertialFrame      external field, shear of the box
@@ -20,6 +23,7 @@
 #include "box.hpp"
 #include "contacts.hpp"
 #include "frame.hpp"
+#include "gap_test.hpp"
 #include "gravity.hpp"
 #include "simulation.hpp"
 #include "units.hpp"
@@ -34,6 +38,7 @@ struct DirectGravity {
   static constexpr bool enabled = true;
   double r_grav;   // m
   bool linear;     // expansion F + Ḟ (t − t0), else constant F
+  bool mixed;      // pair terms in single precision
   double t0 = 0;   // s, time of the last refresh
   Vec3Array acc0;  // m s^-2 at t0
   Vec3Array jerk;  // m s^-3 at t0
@@ -53,16 +58,28 @@ class Engine final : public Simulation {
         friction_(friction) {
     const auto n = st_.size();
     for (auto* a : {&ps_, &vs_, &ws_, &acc1_, &acc_, &dw_, &dw1_, &sum_v_, &sum_a_, &sum_w_}) a->setZero(n, 3);
-    neighbours_.skin = 0.5 * st_.radius.mean();
+    // Fast mode steps a whole gravity interval at once: a wider skin lets the list last it (its extra pairs
+    // cost only the gap test, once per fast step; the busy group keeps paper mode's skin, inner_skin_).
+    inner_skin_ = 0.5 * st_.radius.mean();
+    neighbours_.skin = (setup_.stepping == Stepping::fast ? 4.0 : 1.0) * inner_skin_;
     neighbours_.reach_max = 2.0 * st_.radius.maxCoeff() + neighbours_.skin;
+    inner_reach_ = 2.0 * st_.radius.maxCoeff() + inner_skin_;
     omega0_sq_ = setup_.omega0 * setup_.omega0;
   }
 
   void advance(std::int64_t steps) override {
     const auto start = std::chrono::steady_clock::now();
-    for (std::int64_t k = 0; k < steps; ++k) {
-      step();
-      if (step_ % finite_check_interval == 0 || k + 1 == steps) check_finite();
+    if (setup_.stepping == Stepping::fast) {
+      for (std::int64_t k = 0; k < steps;) {
+        const std::int64_t to_refresh = setup_.steps_per_gravity - step_ % setup_.steps_per_gravity;
+        k += fast_step(std::min({steps - k, to_refresh, max_fast_step}));
+        check_finite();  // once per fast step: O(N), like the step's exact motions
+      }
+    } else {
+      for (std::int64_t k = 0; k < steps; ++k) {
+        step();
+        if (step_ % finite_check_interval == 0 || k + 1 == steps) check_finite();
+      }
     }
     counters_.wall_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
@@ -98,8 +115,8 @@ class Engine final : public Simulation {
     }
     if (terms.contacts) {
       ContactWork work;
-      add_contact_forces(neighbours_, st_, st_.pos, st_.vel, st_.spin, box_, box_.offset(time()), frame_.frame_spin(),
-                         omega0_sq_, restitution_, friction_, Stage::probe, acc, dspin, work);
+      add_contact_forces(neighbours_.pairs, st_, st_.pos, st_.vel, st_.spin, box_, box_.offset(time()),
+                         frame_.frame_spin(), omega0_sq_, restitution_, friction_, Stage::probe, acc, dspin, work);
     }
   }
 
@@ -171,7 +188,8 @@ class Engine final : public Simulation {
   void gravity_field(Vec3Array& acc, Vec3Array& jerk) override {
     acc.setZero(st_.size(), 3);
     jerk.setZero(st_.size(), 3);
-    if constexpr (Gravity::enabled) direct_gravity(st_, box_, time(), gravity_.r_grav, true, gravity_.scratch, acc, jerk);
+    if constexpr (Gravity::enabled)
+      direct_gravity(st_, box_, time(), gravity_.r_grav, true, gravity_.mixed, gravity_.scratch, acc, jerk);
   }
 
  private:
@@ -179,6 +197,12 @@ class Engine final : public Simulation {
   static constexpr int max_onset_splits = 4;    // per step; later onsets in it are taken as they come
   static constexpr double onset_margin = 1e-7;  // dt: a first piece ends this far past the touch
   static constexpr double onset_accept = 1e-6;  // dt: a touch this close to a piece start needs no split
+  static constexpr int max_fast_redos = 3;      // then the whole box is the busy group
+  // RK4 steps in a fast step at most (a fifth of an impact at 50 steps per impact): longer steps make more
+  // particles busy (the gap test's horizon), shorter ones pay the per-step bookkeeping more often; measured on
+  // the standard layer at 130 000 km, 10 costs least (busy particle-steps 35 % of paper mode's at 40, 16 % at 10).
+  static constexpr std::int64_t max_fast_step = 10;
+  static constexpr double skin_budget = 0.75;   // of the skin, closable within a fast step (the rest: one RK4 step)
 
   void ensure_neighbours() {
     if (!neighbours_.valid) {
@@ -191,37 +215,40 @@ class Engine final : public Simulation {
   void refresh_gravity(double t) {
     if constexpr (Gravity::enabled) {
       counters_.gravity_pair_evaluations +=
-          direct_gravity(st_, box_, t, gravity_.r_grav, gravity_.linear, gravity_.scratch, gravity_.acc0, gravity_.jerk);
+          direct_gravity(st_, box_, t, gravity_.r_grav, gravity_.linear, gravity_.mixed, gravity_.scratch,
+                         gravity_.acc0, gravity_.jerk);
       gravity_.t0 = t;
       gravity_stale_ = false;
       ++counters_.gravity_refreshes;
     }
   }
 
-  // Right-hand side at (p, v, w, t): acceleration into acc, spin derivative into dw_.
+  // Right-hand side at (p, v, w, t) of the target's particles: acceleration into acc, spin derivative into dw_.
   void evaluate(const Vec3Array& p, const Vec3Array& v, const Vec3Array& w, double t, Stage stage, Vec3Array& acc) {
-    acc.setZero();
+    acc.setZero(p.rows(), 3);
     frame_.add_acceleration(p, v, acc);
     if constexpr (Gravity::enabled) {
-      acc += gravity_.acc0;
-      if (gravity_.linear) acc += (t - gravity_.t0) * gravity_.jerk;
+      acc += *target_.acc0;
+      if (gravity_.linear) acc += (t - gravity_.t0) * *target_.jerk;
     }
     if constexpr (Friction::spins) {
-      dw_.setZero();
+      dw_.setZero(p.rows(), 3);
       frame_.add_spin_rotation(w, dw_);
     }
     ContactWork work;
     work.new_pending = &new_pending_;
     work.impacts = &impact_log_;
-    add_contact_forces(neighbours_, st_, p, v, w, box_, box_.offset(t), frame_.frame_spin(), omega0_sq_, restitution_,
-                       friction_, stage, acc, dw_, work);
+    work.step = setup_.dt;
+    add_contact_forces(*target_.pairs, *target_.st, p, v, w, box_, box_.offset(t), frame_.frame_spin(), omega0_sq_,
+                       restitution_, friction_, stage, acc, dw_, work);
     counters_.contact_pair_evaluations += work.pair_evaluations;
     counters_.impacts += work.onsets;
+    counters_.deep_onsets += work.deep_onsets;
     if (work.max_overlap > counters_.max_overlap) {
       counters_.max_overlap = work.max_overlap;
-      counters_.max_overlap_i = work.max_overlap_i;
-      counters_.max_overlap_j = work.max_overlap_j;
-      counters_.max_overlap_step = step_;
+      counters_.max_overlap_i = target_.global(work.max_overlap_i);
+      counters_.max_overlap_j = target_.global(work.max_overlap_j);
+      counters_.max_overlap_step = step_ + substep_;
     }
     counters_.max_onset_speed = std::max(counters_.max_onset_speed, work.max_onset_speed);
   }
@@ -240,6 +267,17 @@ class Engine final : public Simulation {
         refresh_gravity(t);
       }
     ensure_neighbours();
+    target_ = whole_target();
+    split_step(t, h);
+    ++step_;
+    ++counters_.steps;
+    counters_.busy_particle_steps += st_.size();
+    box_.wrap(st_, time());
+    neighbours_.advance(st_, frame_.shear_rate(), h, time());
+  }
+
+  // One RK4 step of the target from t over h, split at damped contact onsets.
+  void split_step(double t, double h) {
     double left = h;
     for (int split = 0;; ++split) {
       const double onset = rk4(t, left, Stage::trial, split < max_onset_splits);
@@ -251,10 +289,6 @@ class Engine final : public Simulation {
       ++counters_.onset_splits;
       if (left <= 0.0) break;
     }
-    ++step_;
-    ++counters_.steps;
-    box_.wrap(st_, time());
-    neighbours_.advance(st_, frame_.shear_rate(), h, time());
   }
 
   // RK4 over [t, t + h] with `stage` for stages 2-4. With `locate`, a damped contact predicted
@@ -263,59 +297,60 @@ class Engine final : public Simulation {
   // and it returns +inf. `reuse_first`: the state has not changed since the last call evaluated
   // it, so its first stage (acc1_, dw1_) is taken as it is.
   double rk4(double t, double h, Stage stage, bool locate, bool reuse_first = false) {
+    ParticleState& st = *target_.st;
     new_pending_.clear();
     if (!reuse_first) {
-      evaluate(st_.pos, st_.vel, st_.spin, t, Stage::commit, acc1_);
+      evaluate(st.pos, st.vel, st.spin, t, Stage::commit, acc1_);
       if constexpr (Friction::spins) dw1_ = dw_;
     }
     if (locate) {
       const double predicted = predicted_onset(t, h);
       if (predicted < h) return predicted;  // three stages saved on the way to the split
     }
-    sum_v_ = st_.vel;
+    sum_v_ = st.vel;
     sum_a_ = acc1_;
-    ps_ = st_.pos + (0.5 * h) * st_.vel;
-    vs_ = st_.vel + (0.5 * h) * acc1_;
+    ps_ = st.pos + (0.5 * h) * st.vel;
+    vs_ = st.vel + (0.5 * h) * acc1_;
     if constexpr (Friction::spins) {
       sum_w_ = dw1_;
-      ws_ = st_.spin + (0.5 * h) * dw1_;
+      ws_ = st.spin + (0.5 * h) * dw1_;
     }
 
     evaluate(ps_, vs_, ws_, t + 0.5 * h, stage, acc_);
     sum_v_ += 2.0 * vs_;
     sum_a_ += 2.0 * acc_;
-    ps_ = st_.pos + (0.5 * h) * vs_;
-    vs_ = st_.vel + (0.5 * h) * acc_;
+    ps_ = st.pos + (0.5 * h) * vs_;
+    vs_ = st.vel + (0.5 * h) * acc_;
     if constexpr (Friction::spins) {
       sum_w_ += 2.0 * dw_;
-      ws_ = st_.spin + (0.5 * h) * dw_;
+      ws_ = st.spin + (0.5 * h) * dw_;
     }
 
     evaluate(ps_, vs_, ws_, t + 0.5 * h, stage, acc_);
     sum_v_ += 2.0 * vs_;
     sum_a_ += 2.0 * acc_;
-    ps_ = st_.pos + h * vs_;
-    vs_ = st_.vel + h * acc_;
+    ps_ = st.pos + h * vs_;
+    vs_ = st.vel + h * acc_;
     if constexpr (Friction::spins) {
       sum_w_ += 2.0 * dw_;
-      ws_ = st_.spin + h * dw_;
+      ws_ = st.spin + h * dw_;
     }
 
     evaluate(ps_, vs_, ws_, t + h, stage, acc_);
     if (locate && !new_pending_.empty()) {
       const double onset = earliest_onset(t, h);
       if (onset < h) {
-        for (auto k : new_pending_) neighbours_.pairs[k].pending = false;
+        for (auto k : new_pending_) (*target_.pairs)[k].pending = false;
         return onset;
       }
     }
     sum_v_ += vs_;
     sum_a_ += acc_;
-    st_.pos += (h / 6.0) * sum_v_;
-    st_.vel += (h / 6.0) * sum_a_;
+    st.pos += (h / 6.0) * sum_v_;
+    st.vel += (h / 6.0) * sum_a_;
     if constexpr (Friction::spins) {
       sum_w_ += dw_;
-      st_.spin += (h / 6.0) * sum_w_;
+      st.spin += (h / 6.0) * sum_w_;
     }
     return std::numeric_limits<double>::infinity();
   }
@@ -326,13 +361,13 @@ class Engine final : public Simulation {
     Vec3 r0, v0, a0;
     double reach;
   };
-  PairMotion motion_of(const ContactPair& p, double sh) const {
-    double dx = st_.pos(p.i, 0) - st_.pos(p.j, 0), dy = st_.pos(p.i, 1) - st_.pos(p.j, 1);
-    double dvy = st_.vel(p.i, 1) - st_.vel(p.j, 1);
+  PairMotion motion_of(const ParticleState& st, const Vec3Array& acc, const ContactPair& p, double sh) const {
+    double dx = st.pos(p.i, 0) - st.pos(p.j, 0), dy = st.pos(p.i, 1) - st.pos(p.j, 1);
+    double dvy = st.vel(p.i, 1) - st.vel(p.j, 1);
     box_.nearest(sh, dx, dy, dvy);
-    return {Vec3(dx, dy, st_.pos(p.i, 2) - st_.pos(p.j, 2)),
-            Vec3(st_.vel(p.i, 0) - st_.vel(p.j, 0), dvy, st_.vel(p.i, 2) - st_.vel(p.j, 2)),
-            (acc1_.row(p.i) - acc1_.row(p.j)).transpose(), st_.radius(p.i) + st_.radius(p.j)};
+    return {Vec3(dx, dy, st.pos(p.i, 2) - st.pos(p.j, 2)),
+            Vec3(st.vel(p.i, 0) - st.vel(p.j, 0), dvy, st.vel(p.i, 2) - st.vel(p.j, 2)),
+            (acc.row(p.i) - acc.row(p.j)).transpose(), st.radius(p.i) + st.radius(p.j)};
   }
 
   // Earliest first touch among the newly met damped pairs, from their motion at t to second order
@@ -342,9 +377,9 @@ class Engine final : public Simulation {
     const double sh = box_.offset(t);
     double earliest = std::numeric_limits<double>::infinity();
     for (auto k : new_pending_) {
-      const auto& p = neighbours_.pairs[k];
+      const auto& p = (*target_.pairs)[k];
       if (p.gamma == 0.0) continue;  // an elastic contact's force starts at zero: nothing jumps
-      const PairMotion m = motion_of(p, sh);
+      const PairMotion m = motion_of(*target_.st, acc1_, p, sh);
       const double s = first_touch(m.r0, m.v0, m.a0, m.reach, h);
       if (s < earliest) earliest = s;
     }
@@ -359,9 +394,9 @@ class Engine final : public Simulation {
   double predicted_onset(double t, double h) const {
     const double sh = box_.offset(t);
     double earliest = std::numeric_limits<double>::infinity();
-    for (const auto& p : neighbours_.pairs) {
+    for (const auto& p : *target_.pairs) {
       if (p.active) continue;
-      const PairMotion m = motion_of(p, sh);
+      const PairMotion m = motion_of(*target_.st, acc1_, p, sh);
       const double horizon = std::min(h, earliest);
       if (m.r0.norm() - m.reach > m.v0.norm() * horizon + 0.5 * m.a0.norm() * horizon * horizon) continue;
       const double s = first_touch(m.r0, m.v0, m.a0, m.reach, horizon);
@@ -374,13 +409,375 @@ class Engine final : public Simulation {
     return earliest > onset_accept * setup_.dt ? earliest : std::numeric_limits<double>::infinity();
   }
 
+  // ---- fast mode -------------------------------------------------------------------------------------------
+
+  // One fast step of up to n RK4 steps inside one gravity interval; returns the steps taken. No pair outside
+  // the neighbour list may close its gap meanwhile, so the step ends early when the paths since the list's
+  // build (the busy particles' as they go, the free ones' from their speeds) reach skin_budget of the skin.
+  std::int64_t fast_step(std::int64_t n) {
+    const double h = setup_.dt, t0 = time();
+    if constexpr (Gravity::enabled)
+      if (gravity_stale_ || step_ % setup_.steps_per_gravity == 0) {
+        check_finite();
+        refresh_gravity(t0);
+      }
+    ensure_neighbours();
+    base_motion(t0);
+    classify_busy(t0, static_cast<double>(n) * h);
+    const double shear = frame_.shear_rate(), budget = skin_budget * neighbours_.skin;
+    auto free_closing = [&](double span) { return 2.0 * fastest_free_ * span + shear * neighbours_.reach_max * span; };
+    if (neighbours_.closing(shear, t0) + free_closing(static_cast<double>(n) * h) > budget) {
+      neighbours_.valid = false;
+      ensure_neighbours();
+      classify_busy(t0, static_cast<double>(n) * h);
+    }
+    if (free_closing(static_cast<double>(n) * h) > budget) {
+      n = std::max<std::int64_t>(1, static_cast<std::int64_t>(budget / (free_closing(h))));
+      classify_busy(t0, static_cast<double>(n) * h);
+    }
+    std::size_t logged = 0;
+    std::int64_t taken = 0;
+    for (int attempt = 0;; ++attempt) {
+      const Counters before = counters_;
+      logged = impact_log_.size();
+      if (attempt == max_fast_redos) {  // the last resort is paper mode's step
+        busy_.assign(busy_.size(), 1);
+        touch_.assign(touch_.size(), 1);
+      }
+      gather_group();
+      taken = run_group(t0, n, budget);
+      free_motion(static_cast<double>(taken) * h);
+      if (unforeseen_touches(t0 + static_cast<double>(taken) * h) == 0 || attempt == max_fast_redos) break;
+      // Work done stays counted; what the discarded attempt recorded of the physics does not.
+      const Counters spent = counters_;
+      counters_ = before;
+      counters_.contact_pair_evaluations = spent.contact_pair_evaluations;
+      counters_.busy_particle_steps = spent.busy_particle_steps;
+      impact_log_.resize(logged);
+      ++counters_.fast_redos;
+    }
+    commit_group(logged);
+    step_ += taken;
+    counters_.steps += taken;
+    ++counters_.fast_steps;
+    check_escaped();
+    box_.wrap(st_, time());
+    neighbours_.add_paths(path_, shear, time());
+    return taken;
+  }
+
+  // Forcing (gravity's expansion at t0 and its rate) and the acceleration without contacts of every particle.
+  void base_motion(double t0) {
+    const auto n = st_.size();
+    forcing_.setZero(n, 3);
+    forcing_rate_.setZero(n, 3);
+    if constexpr (Gravity::enabled) {
+      forcing_ = gravity_.acc0;
+      if (gravity_.linear) {
+        forcing_ += (t0 - gravity_.t0) * gravity_.jerk;
+        forcing_rate_ = gravity_.jerk;
+      }
+    }
+    base_acc_ = forcing_;
+    frame_.add_acceleration(st_.pos, st_.vel, base_acc_);
+  }
+
+  // busy_: the particles that may touch another within H (gap_test.hpp), also after their contacts
+  // changed their velocities by up to dv. fastest_free_: the largest speed of a free particle relative to the
+  // shear flow.
+  void classify_busy(double t0, double horizon) {
+    const auto n = static_cast<std::size_t>(st_.size());
+    const auto& pairs = neighbours_.pairs;
+    const double sh = box_.offset(t0), omega0 = setup_.omega0;
+    const GapTest test{horizon, Frame::rotating ? setup_.omega : 0.0};
+    touch_.assign(pairs.size(), 0);
+    gap_.resize(pairs.size());
+    own_closing_.resize(pairs.size());
+    contact_speed_.resize(pairs.size());
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const auto& p = pairs[k];
+      const PairMotion m = motion_of(st_, base_acc_, p, sh);
+      const double jerk_difference = (forcing_rate_.row(p.i) - forcing_rate_.row(p.j)).norm();
+      gap_[k] = m.r0.norm() - m.reach;
+      own_closing_[k] = test.closing(m.v0, m.a0, jerk_difference);
+      // A contact's relative speed is bounded by its approach speed and what its spring holds (ω0 ξ).
+      contact_speed_[k] = m.v0.norm() + m.a0.norm() * horizon + omega0 * std::max(0.0, -gap_[k]);
+      touch_[k] = p.active || test.may_touch(gap_[k], own_closing_[k], 0.0);
+    }
+    // A contact changes i's velocity by at most 2 m_j/(m_i + m_j) times its relative speed; what j gains
+    // from its other contacts may pass on to i once more (a longer chain is caught by unforeseen_touches).
+    auto share = [&](std::uint32_t i, std::uint32_t j) { return 2.0 * st_.mass(j) / (st_.mass(i) + st_.mass(j)); };
+    direct_dv_.assign(n, 0.0);
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (!touch_[k]) continue;
+      const auto i = pairs[k].i, j = pairs[k].j;
+      direct_dv_[i] += share(i, j) * contact_speed_[k];
+      direct_dv_[j] += share(j, i) * contact_speed_[k];
+    }
+    dv_ = direct_dv_;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (!touch_[k]) continue;
+      const auto i = pairs[k].i, j = pairs[k].j;
+      dv_[i] += share(i, j) * std::max(0.0, direct_dv_[j] - share(j, i) * contact_speed_[k]);
+      dv_[j] += share(j, i) * std::max(0.0, direct_dv_[i] - share(i, j) * contact_speed_[k]);
+    }
+    for (std::size_t k = 0; k < pairs.size(); ++k)
+      if (!touch_[k]) touch_[k] = test.may_touch(gap_[k], own_closing_[k], dv_[pairs[k].i] + dv_[pairs[k].j]);
+    busy_.assign(n, 0);
+    for (std::size_t k = 0; k < pairs.size(); ++k)
+      if (touch_[k]) busy_[pairs[k].i] = busy_[pairs[k].j] = 1;
+    const double shear = frame_.shear_rate();
+    fastest_free_ = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (busy_[i]) continue;
+      const auto r = static_cast<Eigen::Index>(i);
+      const Vec3 u(st_.vel(r, 0), st_.vel(r, 1) + shear * st_.pos(r, 0), st_.vel(r, 2));
+      fastest_free_ = std::max(fastest_free_, u.norm());
+    }
+    fastest_free_ *= 1.01;  // its change over a gravity interval, (ΩΔT)² ~ 1e-4 of it, with room
+  }
+
+  // The busy particles as a compact state (rows in index order, so their pairs keep the list's order and
+  // every sum runs as in paper mode), with the pairs that may touch (all, in the last resort), their contact
+  // history and gravity rows.
+  void gather_group() {
+    auto& g = group_;
+    g.members.clear();
+    for (std::size_t i = 0; i < busy_.size(); ++i)
+      if (busy_[i]) g.members.push_back(static_cast<std::uint32_t>(i));
+    const auto m = static_cast<Eigen::Index>(g.members.size());
+    local_.assign(busy_.size(), 0);
+    for (Eigen::Index k = 0; k < m; ++k) local_[g.members[static_cast<std::size_t>(k)]] = static_cast<std::uint32_t>(k);
+    for (auto* a : {&g.st.pos, &g.st.vel, &g.st.spin, &g.acc0, &g.jerk}) a->resize(m, 3);
+    g.st.radius.resize(m);
+    g.st.mass.resize(m);
+    for (Eigen::Index k = 0; k < m; ++k) {
+      const auto i = static_cast<Eigen::Index>(g.members[static_cast<std::size_t>(k)]);
+      g.st.pos.row(k) = st_.pos.row(i);
+      g.st.vel.row(k) = st_.vel.row(i);
+      g.st.spin.row(k) = st_.spin.row(i);
+      g.st.radius(k) = st_.radius(i);
+      g.st.mass(k) = st_.mass(i);
+      if constexpr (Gravity::enabled) {
+        g.acc0.row(k) = gravity_.acc0.row(i);
+        if (gravity_.linear) g.jerk.row(k) = gravity_.jerk.row(i);
+      }
+    }
+    g.candidates.clear();
+    g.candidate_of.clear();
+    const auto& pairs = neighbours_.pairs;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const auto& p = pairs[k];
+      if (!touch_[k]) continue;
+      ContactPair q = p;
+      q.i = local_[p.i];
+      q.j = local_[p.j];
+      g.candidates.push_back(q);
+      g.candidate_of.push_back(k);
+    }
+  }
+
+  // The group sub-stepped by paper mode's RK4 from t0, n steps or fewer: it stops once the list's closing
+  // bound (its paths so far, the free particles' at their speed) reaches the budget. Returns the steps taken.
+  std::int64_t run_group(double t0, std::int64_t n, double budget) {
+    auto& g = group_;
+    target_ = {&g.st, &g.pairs, &g.acc0, &g.jerk, &g.members};
+    const double h = setup_.dt, shear = frame_.shear_rate();
+    const double closing0 = neighbours_.closing(shear, t0);
+    filter_group_pairs(t0);
+    path_.assign(busy_.size(), 0.0);
+    auto speed = [&](Eigen::Index k) {
+      return Vec3(g.st.vel(k, 0), g.st.vel(k, 1) + shear * g.st.pos(k, 0), g.st.vel(k, 2)).norm();
+    };
+    group_speed_.resize(static_cast<std::size_t>(g.st.size()));
+    for (Eigen::Index k = 0; k < g.st.size(); ++k) group_speed_[static_cast<std::size_t>(k)] = speed(k);
+    std::int64_t s = 0;
+    double longest = 0.0;  // m, the longest group path in this step
+    while (s < n) {
+      const double t = t0 + static_cast<double>(s) * h;
+      substep_ = s;
+      split_step(t, h);
+      box_.wrap(g.st, t + h);
+      ++s;
+      for (Eigen::Index k = 0; k < g.st.size(); ++k) {
+        const double now = speed(k);
+        auto& before = group_speed_[static_cast<std::size_t>(k)];
+        const double step_path = std::max(before, now) * h;
+        double& path = path_[g.members[static_cast<std::size_t>(k)]];
+        path += step_path;
+        longest = std::max(longest, path);
+        g.path[static_cast<std::size_t>(k)] += step_path;
+        before = now;
+      }
+      const double inner_longest = g.path.empty() ? 0.0 : *std::max_element(g.path.begin(), g.path.end());
+      if (2.0 * inner_longest + shear * inner_reach_ * (t + h - g.filtered_at) > 0.5 * inner_skin_) {
+        unfilter_group_pairs();
+        filter_group_pairs(t + h);
+      }
+      const double elapsed = static_cast<double>(s) * h;
+      const double moved = std::max(longest, fastest_free_ * elapsed);
+      if (closing0 + 2.0 * moved + shear * neighbours_.reach_max * elapsed > budget) break;
+    }
+    unfilter_group_pairs();
+    substep_ = 0;
+    counters_.busy_particle_steps += g.st.size() * s;
+    target_ = whole_target();
+    return s;
+  }
+
+  // The candidates whose gap is within the inner skin at t, in list order.
+  void filter_group_pairs(double t) {
+    auto& g = group_;
+    const double sh = box_.offset(t);
+    g.pairs.clear();
+    g.pair_of.clear();
+    for (std::size_t k = 0; k < g.candidates.size(); ++k) {
+      const auto& p = g.candidates[k];
+      double dx = g.st.pos(p.i, 0) - g.st.pos(p.j, 0), dy = g.st.pos(p.i, 1) - g.st.pos(p.j, 1), dvy = 0.0;
+      box_.nearest(sh, dx, dy, dvy);
+      const double dz = g.st.pos(p.i, 2) - g.st.pos(p.j, 2);
+      const double reach = g.st.radius(p.i) + g.st.radius(p.j) + inner_skin_;
+      if (p.active || p.pending || dx * dx + dy * dy + dz * dz < reach * reach) {
+        g.pairs.push_back(p);
+        g.pair_of.push_back(k);
+      }
+    }
+    g.path.assign(static_cast<std::size_t>(g.st.size()), 0.0);
+    g.filtered_at = t;
+  }
+
+  void unfilter_group_pairs() {
+    auto& g = group_;
+    for (std::size_t k = 0; k < g.pairs.size(); ++k) g.candidates[g.pair_of[k]] = g.pairs[k];
+  }
+
+  // The free particles' exact motion over the span, into free_* (rows of busy particles untouched).
+  void free_motion(double span) {
+    const auto n = st_.size();
+    const double shear = frame_.shear_rate();
+    free_pos_ = st_.pos;
+    free_vel_ = st_.vel;
+    if constexpr (Friction::spins) free_spin_ = st_.spin;
+    std::int64_t moved = 0;
+    const auto step = frame_.free_step_over(span);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (busy_[static_cast<std::size_t>(i)]) continue;
+      Vec3 p = st_.pos.row(i).transpose(), v = st_.vel.row(i).transpose();
+      const double before = Vec3(v.x(), v.y() + shear * p.x(), v.z()).norm();
+      frame_.free_step(step, p, v, forcing_.row(i).transpose(), forcing_rate_.row(i).transpose());
+      free_pos_.row(i) = p.transpose();
+      free_vel_.row(i) = v.transpose();
+      if constexpr (Friction::spins) {
+        Vec3 w = st_.spin.row(i).transpose();
+        frame_.free_spin(step, w);
+        free_spin_.row(i) = w.transpose();
+      }
+      path_[static_cast<std::size_t>(i)] = std::max(before, Vec3(v.x(), v.y() + shear * p.x(), v.z()).norm()) * span;
+      ++moved;
+    }
+    counters_.free_particle_steps += moved;
+  }
+
+  // Pairs left out of the group that overlap at the end of the step: the gap test missed them. They become
+  // part of the group (and their particles busy) for a redo of the step.
+  int unforeseen_touches(double t_end) {
+    int found = 0;
+    const auto& g = group_;
+    auto end_pos = [&](std::uint32_t i) -> Vec3 {
+      if (busy_[i]) return g.st.pos.row(local_[i]).transpose();
+      return free_pos_.row(i).transpose();
+    };
+    const double s_end = box_.offset(t_end);
+    const auto& pairs = neighbours_.pairs;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (touch_[k]) continue;
+      const auto& p = pairs[k];
+      const Vec3 a = end_pos(p.i), b = end_pos(p.j);
+      double dx = a.x() - b.x(), dy = a.y() - b.y(), dvy = 0.0;
+      box_.nearest(s_end, dx, dy, dvy);
+      const double dz = a.z() - b.z(), reach = st_.radius(p.i) + st_.radius(p.j);
+      if (dx * dx + dy * dy + dz * dz < reach * reach) {
+        touch_[k] = 1;
+        busy_[p.i] = busy_[p.j] = 1;
+        ++found;
+      }
+    }
+    return found;
+  }
+
+  // The step's results into the state: group rows and contact history back, free rows from their exact
+  // motion; impacts logged by the group (from `logged` on) renamed to global indices.
+  void commit_group(std::size_t logged) {
+    auto& g = group_;
+    st_.pos = free_pos_;
+    st_.vel = free_vel_;
+    if constexpr (Friction::spins) st_.spin = free_spin_;
+    for (Eigen::Index k = 0; k < g.st.size(); ++k) {
+      const auto i = static_cast<Eigen::Index>(g.members[static_cast<std::size_t>(k)]);
+      st_.pos.row(i) = g.st.pos.row(k);
+      st_.vel.row(i) = g.st.vel.row(k);
+      st_.spin.row(i) = g.st.spin.row(k);
+    }
+    for (std::size_t k = 0; k < g.candidates.size(); ++k) {
+      auto& p = neighbours_.pairs[g.candidate_of[k]];
+      const auto i = p.i, j = p.j;
+      p = g.candidates[k];
+      p.i = i;
+      p.j = j;
+    }
+    for (std::size_t e = logged; e < impact_log_.size(); ++e) {
+      impact_log_[e].i = g.members[impact_log_[e].i];
+      impact_log_[e].j = g.members[impact_log_[e].j];
+    }
+  }
+
+  // The particles an RK4 piece advances: all (paper mode) or fast mode's busy group.
+  struct StepTarget {
+    ParticleState* st = nullptr;
+    std::vector<ContactPair>* pairs = nullptr;
+    const Vec3Array* acc0 = nullptr;  // gravity expansion rows of these particles (null without gravity)
+    const Vec3Array* jerk = nullptr;
+    const std::vector<std::uint32_t>* members = nullptr;  // global index of each row; null: rows are global
+    std::uint32_t global(std::uint32_t i) const { return members ? (*members)[i] : i; }
+  };
+  StepTarget whole_target() {
+    if constexpr (Gravity::enabled) return {&st_, &neighbours_.pairs, &gravity_.acc0, &gravity_.jerk, nullptr};
+    return {&st_, &neighbours_.pairs, nullptr, nullptr, nullptr};
+  }
+
+  // The busy particles and their pairs. Of the pairs that may touch within the step (candidates), RK4 sees
+  // those within paper mode's skin (pairs), refiltered when the group's paths could have closed it: paper
+  // mode's own Verlet rule, so an aggregate costs what it costs there.
+  struct BusyGroup {
+    ParticleState st;
+    std::vector<ContactPair> candidates;    // local indices, with contact history
+    std::vector<std::size_t> candidate_of;  // each one's place in the neighbour list
+    std::vector<ContactPair> pairs;         // the candidates within the inner skin
+    std::vector<std::size_t> pair_of;       // each one's place among the candidates
+    Vec3Array acc0, jerk;                   // their gravity rows
+    std::vector<std::uint32_t> members;     // global index of each row, ascending
+    std::vector<double> path;               // m, per row, since the last filter
+    double filtered_at = 0.0;               // s
+  };
+
   void check_finite() const {
     for (Eigen::Index i = 0; i < st_.size(); ++i)
       if (!st_.pos.row(i).allFinite() || !st_.vel.row(i).allFinite() || !st_.spin.row(i).allFinite())
-        throw std::runtime_error("the state became non-finite by t = " + std::to_string(time() / setup_.period) +
-                                 " orbits (step " + std::to_string(step_) + "): particle " + std::to_string(i) +
-                                 "; the scene is numerically unstable (check impacts.omega0_over_omega, "
-                                 "steps_per_impact and the initial particles)");
+        unstable(i);
+  }
+  // Fast mode moves a particle exactly however fast it is: one that left the box by more than 2^26 of its sides
+  // in a step can no longer be wrapped to a meaningful image (n L and n s lose its position's digits), which is
+  // where paper mode's RK4 has long overflowed.
+  void check_escaped() const {
+    const double far = 67108864.0 * box_.L;
+    for (Eigen::Index i = 0; i < st_.size(); ++i)
+      if (!(std::abs(st_.pos(i, 0)) < far) || !(std::abs(st_.pos(i, 1)) < far)) unstable(i);
+  }
+  [[noreturn]] void unstable(Eigen::Index i) const {
+    throw std::runtime_error("the state became non-finite by t = " + std::to_string(time() / setup_.period) +
+                             " orbits (step " + std::to_string(step_) + "): particle " + std::to_string(i) +
+                             "; the scene is numerically unstable (check impacts.omega0_over_omega, "
+                             "steps_per_impact and the initial particles)");
   }
 
   Setup setup_;
@@ -398,6 +795,17 @@ class Engine final : public Simulation {
   Vec3Array ps_, vs_, ws_, acc1_, acc_, dw_, dw1_, sum_v_, sum_a_, sum_w_;  // RK4 stage buffers, allocated once
   std::vector<std::size_t> new_pending_;  // neighbour-list pairs first met in the current trial stages
   std::vector<ImpactEvent> impact_log_;   // onsets since the last drain_impacts()
+  StepTarget target_ = whole_target();
+  // Fast mode's scratch, allocated once and resized per step.
+  BusyGroup group_;
+  std::vector<std::uint8_t> busy_, touch_;
+  std::vector<std::uint32_t> local_;                         // row of each busy particle in the group
+  std::vector<double> gap_, own_closing_, contact_speed_;    // m, m, m s^-1 per listed pair
+  std::vector<double> dv_, direct_dv_, path_, group_speed_;  // m s^-1, m s^-1, m, m s^-1
+  Vec3Array forcing_, forcing_rate_, base_acc_, free_pos_, free_vel_, free_spin_;
+  double fastest_free_ = 0.0;                                // m s^-1
+  std::int64_t substep_ = 0;                                 // RK4 step of the busy group within the fast step
+  double inner_skin_ = 0.0, inner_reach_ = 0.0;              // m, paper mode's skin and 2 r_max + it
 };
 
 }  // namespace ringsim

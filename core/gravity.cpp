@@ -1,109 +1,96 @@
 #include "gravity.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "units.hpp"
 
 namespace ringsim {
 
+// One per instruction set (gravity_isa_*.cpp); only base exists where the others are not compiled.
+std::int64_t gravity_pairs_base(GravityScratch&, std::size_t, const ShearingBox&, double, double, bool, bool);
+#if defined(RINGSIM_GRAVITY_ISA)
+std::int64_t gravity_pairs_avx2(GravityScratch&, std::size_t, const ShearingBox&, double, double, bool, bool);
+std::int64_t gravity_pairs_avx512(GravityScratch&, std::size_t, const ShearingBox&, double, double, bool, bool);
+#endif
+
 namespace {
 
-template <bool WithJerk>
-void pair_sum(GravityScratch& g, std::size_t n, const ShearingBox& box, double s, double r_grav) {
-  const double L = box.L, half = box.half, shear = box.shear_velocity, rg2 = r_grav * r_grav;
-  const double* x = g.x.data();
-  const double* y = g.y.data();
-  const double* z = g.z.data();
-  const double* vx = g.vx.data();
-  const double* vy = g.vy.data();
-  const double* vz = g.vz.data();
-  const double* m = g.m.data();
-  const double* r = g.r.data();
-  double* ax = g.ax.data();
-  double* ay = g.ay.data();
-  double* az = g.az.data();
-  double* jx = g.jx.data();
-  double* jy = g.jy.data();
-  double* jz = g.jz.data();
+using PairSums = std::int64_t (*)(GravityScratch&, std::size_t, const ShearingBox&, double, double, bool, bool);
+
+PairSums pair_sums_for_this_cpu(const char** name) {
+#if defined(RINGSIM_GRAVITY_ISA)
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl")) {
+    *name = "avx512";
+    return gravity_pairs_avx512;
+  }
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
+    *name = "avx2";
+    return gravity_pairs_avx2;
+  }
+#endif
+  *name = "base";
+  return gravity_pairs_base;
+}
+
+// The state in the pair loop's order, ascending x (see gravity_kernel.hpp).
+template <class Real>
+void load(GravitySoa<Real>& g, const ParticleState& st, std::vector<Eigen::Index>& order) {
+  const auto n = static_cast<std::size_t>(st.size());
+  order.resize(n);
+  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<Eigen::Index>(i);
+  std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    return st.pos(a, 0) < st.pos(b, 0) || (st.pos(a, 0) == st.pos(b, 0) && a < b);
+  });
+  for (auto* v : {&g.x, &g.y, &g.z, &g.vx, &g.vy, &g.vz, &g.m, &g.r}) v->resize(n);
+  for (auto* v : {&g.ax, &g.ay, &g.az, &g.jx, &g.jy, &g.jz}) v->assign(n, Real(0));
   for (std::size_t i = 0; i < n; ++i) {
-    const double xi = x[i], yi = y[i], zi = z[i], vxi = vx[i], vyi = vy[i], vzi = vz[i], mi = m[i], ri = r[i];
-    double sax = 0, say = 0, saz = 0, sjx = 0, sjy = 0, sjz = 0;
-#pragma omp simd reduction(+ : sax, say, saz, sjx, sjy, sjz)
-    for (std::size_t j = i + 1; j < n; ++j) {
-      double dx = xi - x[j], dy = yi - y[j], dvy = vyi - vy[j];
-      const double dz = zi - z[j], dvx = vxi - vx[j], dvz = vzi - vz[j];
-      ShearingBox::nearest(L, half, s, shear, dx, dy, dvy);
-      const double r2 = dx * dx + dy * dy + dz * dz;
-      const double reach = ri + r[j];
-      const bool inside = r2 < reach * reach;
-      const double inv_r3 = inside ? 1.0 / (reach * reach * reach) : 1.0 / (r2 * std::sqrt(r2));
-      const double w = r2 < rg2 ? units::G * inv_r3 : 0.0;
-      // a_i = −G m_j R_ij/r³, a_j = +G m_i R_ij/r³ (R_ij = R_i − R_j)
-      const double wi = -w * m[j], wj = w * mi;
-      sax += wi * dx;
-      say += wi * dy;
-      saz += wi * dz;
-      ax[j] += wj * dx;
-      ay[j] += wj * dy;
-      az[j] += wj * dz;
-      if constexpr (WithJerk) {
-        // eq. (A.5): d/dt (R/r³) = (V − 3 (R·V) R / r²)/r³; inside the sphere the force is linear in R.
-        const double radial = inside ? 0.0 : 3.0 * (dx * dvx + dy * dvy + dz * dvz) / r2;
-        const double ex = dvx - radial * dx, ey = dvy - radial * dy, ez = dvz - radial * dz;
-        sjx += wi * ex;
-        sjy += wi * ey;
-        sjz += wi * ez;
-        jx[j] += wj * ex;
-        jy[j] += wj * ey;
-        jz[j] += wj * ez;
-      }
-    }
-    ax[i] += sax;
-    ay[i] += say;
-    az[i] += saz;
-    if constexpr (WithJerk) {
-      jx[i] += sjx;
-      jy[i] += sjy;
-      jz[i] += sjz;
-    }
+    const auto k = order[i];
+    g.x[i] = static_cast<Real>(st.pos(k, 0));
+    g.y[i] = static_cast<Real>(st.pos(k, 1));
+    g.z[i] = static_cast<Real>(st.pos(k, 2));
+    g.vx[i] = static_cast<Real>(st.vel(k, 0));
+    g.vy[i] = static_cast<Real>(st.vel(k, 1));
+    g.vz[i] = static_cast<Real>(st.vel(k, 2));
+    g.m[i] = static_cast<Real>(st.mass(k));
+    g.r[i] = static_cast<Real>(st.radius(k));
   }
 }
 
-void load(GravityScratch& g, const ParticleState& st) {
-  const auto n = static_cast<std::size_t>(st.size());
-  for (auto* v : {&g.x, &g.y, &g.z, &g.vx, &g.vy, &g.vz, &g.m, &g.r}) v->resize(n);
-  for (auto* v : {&g.ax, &g.ay, &g.az, &g.jx, &g.jy, &g.jz}) v->assign(n, 0.0);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto k = static_cast<Eigen::Index>(i);
-    g.x[i] = st.pos(k, 0);
-    g.y[i] = st.pos(k, 1);
-    g.z[i] = st.pos(k, 2);
-    g.vx[i] = st.vel(k, 0);
-    g.vy[i] = st.vel(k, 1);
-    g.vz[i] = st.vel(k, 2);
-    g.m[i] = st.mass(k);
-    g.r[i] = st.radius(k);
-  }
+template <class Real>
+void store(const GravitySoa<Real>& g, const std::vector<Eigen::Index>& order, bool with_jerk, Vec3Array& acc,
+           Vec3Array& jerk) {
+  const auto n = g.x.size();
+  acc.resize(static_cast<Eigen::Index>(n), 3);
+  for (std::size_t i = 0; i < n; ++i) acc.row(order[i]) << g.ax[i], g.ay[i], g.az[i];
+  if (!with_jerk) return;
+  jerk.resize(static_cast<Eigen::Index>(n), 3);
+  for (std::size_t i = 0; i < n; ++i) jerk.row(order[i]) << g.jx[i], g.jy[i], g.jz[i];
 }
 
 }  // namespace
 
+const char* gravity_instruction_set() {
+  const char* name = nullptr;
+  pair_sums_for_this_cpu(&name);
+  return name;
+}
+
 std::int64_t direct_gravity(const ParticleState& st, const ShearingBox& box, double t, double r_grav, bool with_jerk,
-                            GravityScratch& g, Vec3Array& acc, Vec3Array& jerk) {
+                            bool mixed, GravityScratch& g, Vec3Array& acc, Vec3Array& jerk) {
   const auto n = static_cast<std::size_t>(st.size());
-  load(g, st);
-  const double s = box.offset(t);
-  if (with_jerk)
-    pair_sum<true>(g, n, box, s, r_grav);
+  const char* isa = nullptr;
+  const PairSums pair_sums = pair_sums_for_this_cpu(&isa);
+  if (mixed)
+    load(g.single, st, g.order);
   else
-    pair_sum<false>(g, n, box, s, r_grav);
-  acc.resize(st.size(), 3);
-  for (std::size_t i = 0; i < n; ++i) acc.row(static_cast<Eigen::Index>(i)) << g.ax[i], g.ay[i], g.az[i];
-  if (with_jerk) {
-    jerk.resize(st.size(), 3);
-    for (std::size_t i = 0; i < n; ++i) jerk.row(static_cast<Eigen::Index>(i)) << g.jx[i], g.jy[i], g.jz[i];
-  }
-  return static_cast<std::int64_t>(n * (n - 1) / 2);
+    load(g.full, st, g.order);
+  const std::int64_t examined = pair_sums(g, n, box, box.offset(t), r_grav, with_jerk, mixed);
+  if (mixed)
+    store(g.single, g.order, with_jerk, acc, jerk);
+  else
+    store(g.full, g.order, with_jerk, acc, jerk);
+  return examined;
 }
 
 double gravity_potential(const ParticleState& st, const ShearingBox& box, double t, double r_grav) {

@@ -6,9 +6,8 @@
 // uniform sphere of radius R: force ∝ r/R³, continuous at contact and finite at r = 0. Real
 // overlaps are ~1e-4 R, where this differs from 1/r² by ~3e-4.
 //
-// Pairs are summed once (i < j) in an inner loop free of branches and of writes to i, so the
-// compiler vectorises it (#pragma omp simd, -fopenmp-simd); the result does not depend on the
-// vector width, because each pair's terms are computed alike and summed in a fixed order.
+// The pair loop itself is in gravity_kernel.hpp, compiled for AVX-512, AVX2 and plain x86-64 (or the
+// build's own target elsewhere) and picked at run time from what the CPU supports.
 
 #include <cstdint>
 #include <vector>
@@ -18,14 +17,25 @@
 
 namespace ringsim {
 
-struct GravityScratch {  // structure-of-arrays copy of the state for the pair loop
-  std::vector<double> x, y, z, vx, vy, vz, m, r, ax, ay, az, jx, jy, jz;
+template <class Real>
+struct GravitySoa {  // structure-of-arrays copy of the state for the pair loop
+  std::vector<Real> x, y, z, vx, vy, vz, m, r, ax, ay, az, jx, jy, jz;
+};
+
+struct GravityScratch {
+  GravitySoa<double> full;          // double precision
+  GravitySoa<float> single;         // mixed precision
+  std::vector<Eigen::Index> order;  // particle of each row (ascending x)
 };
 
 // Accelerations (m s^-2) and their time derivatives (m s^-3) at time t; jerk untouched when
-// with_jerk is false. Returns the number of pairs examined.
+// with_jerk is false; `mixed`: pair terms in single precision. Requires positions inside the box (wrapped)
+// and r_grav < L/2. Returns the number of pairs examined.
 std::int64_t direct_gravity(const ParticleState& st, const ShearingBox& box, double t, double r_grav, bool with_jerk,
-                            GravityScratch& scratch, Vec3Array& acc, Vec3Array& jerk);
+                            bool mixed, GravityScratch& scratch, Vec3Array& acc, Vec3Array& jerk);
+
+// The instruction set the pair loop runs with on this CPU: "avx512", "avx2" or "base".
+const char* gravity_instruction_set();
 
 // Potential energy (J) of the same pair interaction, for the energy integral (A.1).
 double gravity_potential(const ParticleState& st, const ShearingBox& box, double t, double r_grav);

@@ -95,8 +95,15 @@ void NeighbourList::advance(const ParticleState& st, double shear_rate, double d
   }
   // Two particles close their gap by at most both paths plus the shear across ≤ reach_max;
   // half the skin is kept in reserve for the velocity change within a step.
-  const double closing = 2.0 * max_path + shear_rate * reach_max * (t - built_at);
-  if (closing > 0.5 * skin) valid = false;
+  if (closing(shear_rate, t) > 0.5 * skin) valid = false;
+}
+
+void NeighbourList::add_paths(const std::vector<double>& increment, double shear_rate, double t) {
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    path[i] += increment[i];
+    max_path = std::max(max_path, path[i]);
+  }
+  if (closing(shear_rate, t) > 0.5 * skin) valid = false;
 }
 
 }  // namespace ringsim

@@ -33,6 +33,10 @@ struct NeighbourList {
   void rebuild(const ParticleState& st, const ShearingBox& box, double t);
   // Called after every step with the new state; dt in s, shear_rate = (3/2)Ω (0 inertial).
   void advance(const ParticleState& st, double shear_rate, double dt, double t);
+  // Fast mode: each particle's path (m) over the step just taken, measured by the caller.
+  void add_paths(const std::vector<double>& increment, double shear_rate, double t);
+  // How far (m) two particles may have closed their gap since the build, by time t.
+  double closing(double shear_rate, double t) const { return 2.0 * max_path + shear_rate * reach_max * (t - built_at); }
 };
 
 }  // namespace ringsim

@@ -101,6 +101,9 @@ Setup make_setup(const SceneConfig& c, const InitialParticles* particles) {
   s.frame = parse_choice<Frame>("frame", c.frame, {"hill", "inertial"}, {Frame::hill, Frame::inertial});
   s.expansion = parse_choice<Expansion>("gravity.expansion", c.gravity.expansion, {"constant", "linear"},
                                         {Expansion::constant, Expansion::linear});
+  s.stepping = parse_choice<Stepping>("stepping", c.stepping, {"paper", "fast"}, {Stepping::paper, Stepping::fast});
+  s.gravity_precision = parse_choice<GravityPrecision>("gravity.precision", c.gravity.precision, {"double", "mixed"},
+                                                       {GravityPrecision::double_, GravityPrecision::mixed});
   s.restitution = c.impacts.restitution == "constant" ? RestitutionLaw::constant : RestitutionLaw::bridges;
   s.size_law = c.sizes.law == "identical" ? SizeLaw::identical : SizeLaw::power_law;
 

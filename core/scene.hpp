@@ -24,6 +24,7 @@ struct GravityConfig {
   double r_grav = 30.0;              // m, direct-summation cut-off radius (eq. 11)
   double dt_orbits = 0.001;          // ΔT, orbital periods between gravity refreshes
   std::string expansion = "linear";  // "constant" | "linear" (eq. 21, Appendix A)
+  std::string precision = "double";  // "double" | "mixed" (pair terms in single precision, see gravity.hpp)
 };
 
 struct ImpactConfig {
@@ -50,6 +51,7 @@ struct SceneConfig {
   std::optional<double> c_init;         // m s^-1, initial velocity dispersion; default 2 r_max Ω
   std::string frame = "hill";           // "hill" (eqs. 7-9) | "inertial" (no tidal/Coriolis terms)
   double steps_per_impact = 50.0;       // RK4 steps per design impact duration π/ω0
+  std::string stepping = "fast";        // "fast" (engine.hpp: free particles in one exact step per ΔT) | "paper"
   SizeConfig sizes;
   GravityConfig gravity;
   ImpactConfig impacts;
@@ -60,6 +62,8 @@ enum class Frame { hill, inertial };
 enum class Expansion { constant, linear };
 enum class RestitutionLaw { constant, bridges };
 enum class SizeLaw { identical, power_law };
+enum class Stepping { paper, fast };
+enum class GravityPrecision { double_, mixed };
 
 // Particles supplied by the caller instead of drawn from the seed (N×3 row-major, SI, rotating frame).
 struct InitialParticles {
@@ -90,6 +94,8 @@ struct Setup {
   Expansion expansion = Expansion::linear;
   RestitutionLaw restitution = RestitutionLaw::bridges;
   SizeLaw size_law = SizeLaw::identical;
+  Stepping stepping = Stepping::paper;
+  GravityPrecision gravity_precision = GravityPrecision::double_;
   double omega = 0;         // s^-1
   double period = 0;        // s
   double omega0 = 0;        // s^-1, spring frequency

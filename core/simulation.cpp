@@ -34,7 +34,8 @@ std::unique_ptr<Simulation> with_restitution(Setup s, ParticleState st, Frame f,
 template <class Frame>
 std::unique_ptr<Simulation> with_gravity(Setup s, ParticleState st, Frame f) {
   if (s.config.gravity.enabled) {
-    DirectGravity g{s.config.gravity.r_grav, s.expansion == Expansion::linear, 0.0, {}, {}, {}};
+    DirectGravity g{s.config.gravity.r_grav, s.expansion == Expansion::linear,
+                    s.gravity_precision == GravityPrecision::mixed, 0.0, {}, {}, {}};
     return with_restitution(std::move(s), std::move(st), f, std::move(g));
   }
   return with_restitution(std::move(s), std::move(st), f, NoGravity{});

@@ -39,7 +39,9 @@ PRESET = Path(__file__).resolve().parents[1] / "config" / "scenes" / "dense_pack
 
 # The default-suite dense scene: the standard scene at τ = 0.75 with N = 200, which gives L = 28.94 m and
 # D_clump = 13.87 m, so eq. (11) admits 13.87 < R_grav < L/2 = 14.47 m (N = 150 admits none: D_clump > L/2).
-DENSE = Scene(n_particles=200, tau=0.75, gravity=Gravity(r_grav=14.2))
+# Paper mode: the reference scheme, whose runs repeat bit for bit however they are paused (fast mode's dense case
+# is in test_fast_mode.py).
+DENSE = Scene(n_particles=200, tau=0.75, gravity=Gravity(r_grav=14.2), stepping="paper")
 DENSE_ORBITS = 5.0
 
 CONTACT_PROBE = 10  # steps between probes of the contacts: ≥ 40 probes per impact (~1/800 orbit = 50 steps)
@@ -562,7 +564,7 @@ def test_overflow_in_a_run_stops_naming_the_particle_and_the_time(culprit: int, 
     (256 steps, 0.0064 orbit), and the simulation stands at that step. With gravity the NaN reaches every
     particle at the next refresh (40 steps): the message must still name the particle that blew up, not merely
     the first of the contaminated ones."""
-    scene = Scene(n_particles=5, tau=0.01, gravity=Gravity(enabled=gravity, r_grav=10.0))
+    scene = Scene(n_particles=5, tau=0.01, gravity=Gravity(enabled=gravity, r_grav=10.0), stepping="paper")
     v = np.zeros((5, 3))
     v[culprit, 0] = 1e308
     sim = Simulation(scene, positions=FIVE_POSITIONS, velocities=v, radii=np.ones(5))

@@ -1,6 +1,6 @@
 """The Snakemake workflow (workflow/Snakefile): lint, the SLURM profile, the job count of the full survey, refusal
 of a bad configuration, rerunning only what a configuration change touches, and the smoke survey end to end to
-its report (tables, figures, the HTML page and how a browser renders it).
+its report (tables, figures, the accuracy-versus-cost study, the HTML page and how a browser renders it).
 
 Snakemake runs as a subprocess with --directory in a temporary folder, so nothing is written to the repository.
 The expensive steps are module-scoped fixtures run once: the smoke survey (config/smoke.yaml, a few minutes on
@@ -14,6 +14,7 @@ from __future__ import annotations
 import base64
 import copy
 import csv
+import json
 import math
 import os
 import re
@@ -129,8 +130,19 @@ def test_slurm_profile_dry_run(tmp_path: Path) -> None:
     assert stats["simulate"] == len(plan.runs)
     assert stats["gather"] == stats["analyse"] == len(plan.experiments)
     assert (stats["table"], stats["figure"], stats["report"], stats["bench"]) == (4, 13, 1, 1)
+    assert (stats["accuracy_cost"], stats["figure_accuracy_cost"]) == (1, 1)
     jobs = planned_jobs(text)
-    assert {j["rule"] for j in jobs} >= {"simulate", "gather", "analyse", "table", "figure", "report", "bench"}
+    assert {j["rule"] for j in jobs} >= {
+        "simulate",
+        "gather",
+        "analyse",
+        "table",
+        "figure",
+        "report",
+        "bench",
+        "accuracy_cost",
+        "figure_accuracy_cost",
+    }
     for job in jobs:
         if job["rule"] == "simulate":
             run = plan.runs[job["wildcards"].removeprefix("run_id=")]
@@ -224,6 +236,9 @@ def test_smoke_outputs_exist(smoke_results: Path) -> None:
     for kind in ("datasets", "analysis"):
         assert sorted(p.stem for p in (smoke_results / kind).glob("*.nc")) == sorted(plan.experiments)
     assert (smoke_results / "bench" / "effects.json").stat().st_size > 0
+    accuracy = json.loads((smoke_results / "bench" / "accuracy_cost.json").read_text(encoding="utf-8"))
+    assert accuracy["study"] == "accuracy" and accuracy["size"] == SMOKE["bench"]["accuracy"]["size"]
+    assert accuracy["survey_estimate"]["runs"] == PAPER_RUNS  # the paper survey's core-hours, from config/paper.yaml
     assert (smoke_results / "report.html").stat().st_size > 0
 
 
@@ -321,7 +336,7 @@ def test_smoke_tables(smoke_results: Path) -> None:
 def test_smoke_figures_are_not_blank(smoke_results: Path) -> None:
     from matplotlib.image import imread
 
-    for figure in FIGURES:
+    for figure in [*FIGURES, "accuracy_cost"]:
         png = smoke_results / "figures" / f"{figure}.png"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", figure
         pixels = imread(png)[..., :3]
@@ -332,8 +347,8 @@ def test_smoke_figures_are_not_blank(smoke_results: Path) -> None:
 
 def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
     page = (smoke_results / "report.html").read_text(encoding="utf-8")
-    assert len(re.findall(r'<img\b[^>]*\bsrc="data:image/png;base64,', page)) == 13
-    for figure in FIGURES:
+    assert len(re.findall(r'<img\b[^>]*\bsrc="data:image/png;base64,', page)) == 14  # Figs. 1-13, accuracy-cost
+    for figure in [*FIGURES, "accuracy_cost"]:
         data = base64.b64encode((smoke_results / "figures" / f"{figure}.png").read_bytes()).decode("ascii")
         assert f'src="data:image/png;base64,{data}"' in page, f"{figure} is not the embedded image"
         assert f'id="{figure}"' in page
@@ -342,6 +357,10 @@ def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
         assert fragment in page, f"{table} is not in the report"
         assert f'id="{table}"' in page
     assert page.count("<table") >= 4
+    # The accuracy-versus-cost section: its one table, a row per knob value, the paper survey's core-hours
+    assert 'id="accuracy"' in page and "Accuracy versus cost" in page
+    section = page[page.index('<section id="accuracy">') : page.index('<section id="provenance">')]
+    assert section.count("<table") == 1 and "RK4 (only integrator)" in section and "core-hours" in section
     assert "smoke survey" in page and "toy size for testing the workflow" in page
     visible = re.sub(r"<!--.*?-->", "", page, flags=re.S)
     assert not re.search(r"\$(title|heading|subtitle|banner|contents|body|footer)\b", visible)  # all filled in
@@ -411,3 +430,4 @@ def test_paper_dry_run_job_count(paper_dry_run: tuple[subprocess.Popen[str], Pat
     assert stats["simulate"] == PAPER_RUNS
     assert stats["gather"] == stats["analyse"] == 12
     assert (stats["table"], stats["figure"], stats["report"], stats["bench"], stats["all"]) == (4, 13, 1, 1, 1)
+    assert (stats["accuracy_cost"], stats["figure_accuracy_cost"]) == (1, 1)

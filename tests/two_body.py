@@ -1,14 +1,32 @@
-"""Two particles in free space and the impact model's closed forms, shared by the contact tests."""
+"""Two particles in free space and the impact model's closed forms, shared by the contact tests.
+
+The impact helpers themselves (pair set-up, the run through one impact, touch and separation on the free flight)
+live in ringsim.accuracy, which the accuracy-versus-cost study (ringsim bench --study accuracy) uses too; they are
+re-exported here under their old names."""
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ringsim import Friction, Gravity, Impacts, Scene, Simulation
+from ringsim import Friction, Gravity, Impacts, Scene
+from ringsim.accuracy import Impact, flight_roots, impact, pair_state, run_through_impact, sphere_masses
+
+__all__ = [
+    "V_IMPACT",
+    "Impact",
+    "dashpot_ode",
+    "flight_roots",
+    "free_scene",
+    "impact",
+    "oblique_ode",
+    "pair_state",
+    "peak_overlap",
+    "run_through_impact",
+    "sphere_masses",
+]
 
 V_IMPACT = 1e-3  # m/s, a typical ring impact speed
 
@@ -31,116 +49,6 @@ def free_scene(
         impacts=Impacts(omega0_over_omega=omega0_over_omega, restitution=restitution, eps_n=eps_n),
         friction=Friction(enabled=False) if k_f is None else Friction(enabled=True, k_f=k_f),
     )
-
-
-def sphere_masses(radii: np.ndarray | tuple[float, ...], density: float = 900.0) -> np.ndarray:
-    return density * (4.0 / 3.0) * math.pi * np.asarray(radii, dtype=float) ** 3
-
-
-def pair_state(
-    radii: np.ndarray | tuple[float, ...], r_rel: np.ndarray, v_rel: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(positions, velocities, masses) of a pair with relative position/velocity r_rel, v_rel (i minus j) and
-    its centre of mass at rest at the origin."""
-    m = sphere_masses(radii)
-    f_i, f_j = m[1] / m.sum(), m[0] / m.sum()
-    return np.array([f_i * r_rel, -f_j * r_rel]), np.array([f_i * v_rel, -f_j * v_rel]), m
-
-
-def run_through_impact(
-    sim: Simulation, on_step: Callable[[Simulation], None] | None = None, max_steps: int = 1000
-) -> int:
-    """Advances one step at a time, calling on_step(sim) after each, until the pair has touched and is again
-    apart and separating; returns the steps taken."""
-    reach = float(sim.radii.sum())
-    touched = False
-    for k in range(1, max_steps + 1):
-        sim.advance(1)
-        if on_step is not None:
-            on_step(sim)
-        p, u = sim.positions, sim.velocities
-        r, v = p[0] - p[1], u[0] - u[1]
-        if r @ r < reach * reach:
-            touched = True
-        elif touched and r @ v > 0.0:
-            return k
-    raise AssertionError(f"the impact did not end within {max_steps} steps (touched: {touched})")
-
-
-def flight_roots(r: np.ndarray, v: np.ndarray, reach: float) -> np.ndarray:
-    """Times s (ascending) at which |r + v s| = reach on a straight line."""
-    a, b, c = v @ v, 2.0 * (r @ v), r @ r - reach * reach
-    disc = math.sqrt(b * b - 4.0 * a * c)
-    q = -0.5 * (b + math.copysign(disc, b))  # stable quadratic roots
-    return np.sort([q / a, c / q])
-
-
-class Impact:
-    """Result of one two-body impact: touch and separation from the free flight on either side."""
-
-    def __init__(self, sim: Simulation, r_touch: np.ndarray, v_in: np.ndarray, t_touch: float, steps: int):
-        self.sim = sim
-        self.reach = float(sim.radii.sum())
-        p, u = sim.positions, sim.velocities
-        r_end, self.v_out = p[0] - p[1], u[0] - u[1]
-        # The last contact step ends with the pair apart and separating: since then (and since the force
-        # vanished, before the geometric separation) it has moved freely, so back-track the straight line.
-        s_off = flight_roots(r_end, self.v_out, self.reach)[1]
-        assert s_off <= 0.0
-        self.t_separation = sim.time + s_off
-        self.c_in = r_touch / self.reach
-        self.c_out = (r_end + self.v_out * s_off) / self.reach
-        self.v_in = v_in
-        self.t_touch = t_touch
-        self.steps = steps
-
-    @property
-    def vn_in(self) -> float:
-        return -float(self.v_in @ self.c_in)
-
-    @property
-    def vn_out(self) -> float:
-        return float(self.v_out @ self.c_out)
-
-    @property
-    def eps(self) -> float:
-        """Realised normal restitution: post/pre normal relative speed at separation/touch."""
-        return self.vn_out / self.vn_in
-
-    @property
-    def duration(self) -> float:
-        return self.t_separation - self.t_touch
-
-
-def impact(
-    scene: Scene,
-    radii: tuple[float, float] = (1.0, 1.0),
-    speed: float = V_IMPACT,
-    b: float = 0.0,
-    lead_steps: float = 3.5,
-    on_step: Callable[[Simulation], None] | None = None,
-    max_steps: int = 1000,
-) -> Impact:
-    """Runs one impact along -x with impact parameter b (m); touch `lead_steps` steps after the start.
-
-    Advances one step at a time until the centres are farther apart than r1 + r2 and separating, calling
-    on_step(sim) at the start and after each step."""
-    radii_a = np.asarray(radii, dtype=float)
-    reach = float(radii_a.sum())
-    dt = scene.derived["dt"]
-    v_rel = np.array([-speed, 0.0, 0.0])
-    r_touch = np.array([math.sqrt(reach * reach - b * b), b, 0.0])
-    r_start = r_touch - v_rel * (lead_steps * dt)
-    pos, vel, _ = pair_state(radii_a, r_start, v_rel)
-    sim = Simulation(scene, positions=pos, velocities=vel, radii=radii_a)
-    # Touch time from the start on the straight line, recomputed from the state as the core holds it.
-    p, u = sim.positions, sim.velocities
-    r0, v0 = p[0] - p[1], u[0] - u[1]
-    s_touch = flight_roots(r0, v0, reach)[0]
-    if on_step is not None:
-        on_step(sim)
-    steps = run_through_impact(sim, on_step, max_steps)
-    return Impact(sim, r0 + v0 * s_touch, v0, s_touch, steps)
 
 
 def dashpot_ode(g: float) -> tuple[float, float]:

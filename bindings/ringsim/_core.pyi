@@ -15,6 +15,7 @@ FloatArray = npt.NDArray[np.float64]
 def clipped_dashpot(g: float) -> tuple[float, float]: ...
 def damping_for_restitution(eps: float) -> float: ...
 def bridges_eps(v_n: float, v_c: float = 7.7e-5, exponent: float = -0.234, floor: float = 0.25) -> float: ...
+def gravity_instruction_set() -> str: ...
 def hill_r_p(planet_gm: float, a_km: float, r1: float, r2: float, density: float) -> float: ...
 
 class SizeConfig:
@@ -30,6 +31,7 @@ class GravityConfig:
     r_grav: float
     dt_orbits: float
     expansion: str
+    precision: str
     def __init__(self) -> None: ...
 
 class ImpactConfig:
@@ -56,6 +58,7 @@ class SceneConfig:
     c_init: float | None
     frame: str
     steps_per_impact: float
+    stepping: str
     sizes: SizeConfig
     gravity: GravityConfig
     impacts: ImpactConfig

@@ -1,5 +1,6 @@
 """Command line: ``ringsim run`` runs one scene to one netCDF file; ``ringsim simulate`` runs one scene and prints
-its derived quantities and cost; ``ringsim bench`` measures what each effect costs."""
+its derived quantities and cost; ``ringsim bench`` measures what each effect costs, and ``ringsim bench --study
+accuracy`` the accuracy against the cost of every numerical knob."""
 
 from __future__ import annotations
 
@@ -121,14 +122,86 @@ def run_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def bench(args: argparse.Namespace) -> int:
-    from .bench import effect_costs, format_table
+def _float_list(text: str, what: str) -> tuple[float, ...]:
+    try:
+        return tuple(float(part) for part in text.split(",") if part.strip())
+    except ValueError:
+        raise ValueError(f"{what} {text!r} is not allowed: comma-separated numbers, e.g. 2e-4,1e-3,5e-3") from None
 
-    results = effect_costs(a_km=args.a_km, orbits=args.orbits, repeats=args.repeats)
+
+def bench(args: argparse.Namespace) -> int:
+    from . import bench as benchmarks
+
+    if args.study == "speed":
+        from .speed import SpeedSettings, format_speed_table, speed_study
+
+        if any(v is not None for v in (args.size, args.samples, args.speeds, args.knobs, args.survey)):
+            raise ValueError("--size, --samples, --speeds, --knobs and --survey belong to --study accuracy")
+        speed = SpeedSettings()
+        if args.orbits is not None:
+            speed.timed_orbits = args.orbits
+        if args.repeats is not None:
+            speed.repeats = args.repeats
+        results = speed_study(speed)
+        table = format_speed_table(results)
+    elif args.study == "effects":
+        accuracy_only = [
+            flag
+            for flag, value in (
+                ("--size/--quick/--full", args.size),
+                ("--samples", args.samples),
+                ("--speeds", args.speeds),
+                ("--energy-orbits", args.energy_orbits),
+                ("--aggregate-orbits", args.aggregate_orbits),
+                ("--knobs", args.knobs),
+                ("--survey", args.survey),
+            )
+            if value is not None
+        ]
+        if accuracy_only:
+            raise ValueError(f"{', '.join(accuracy_only)} belong to --study accuracy, not to the effect costs")
+        results = benchmarks.effect_costs(
+            a_km=args.a_km,
+            orbits=0.2 if args.orbits is None else args.orbits,
+            repeats=3 if args.repeats is None else args.repeats,
+        )
+        table = benchmarks.format_table(results)
+    else:
+        settings = benchmarks.settings_for(
+            args.size or "quick",
+            a_km=args.a_km,
+            orbits=args.orbits,
+            repeats=args.repeats,
+            samples=args.samples,
+            speeds=None if args.speeds is None else _float_list(args.speeds, "--speeds"),
+            energy_orbits=args.energy_orbits,
+            aggregate_orbits=args.aggregate_orbits,
+            knobs=None if args.knobs is None else tuple(k.strip() for k in args.knobs.split(",") if k.strip()),
+        )
+        plan = None
+        if args.survey:
+            from .survey import ConfigError, load
+
+            schema = Path(args.schema) if args.schema else Path(args.survey).parent / "schema.yaml"
+            try:
+                plan = load(args.survey, schema)
+            except ConfigError as err:
+                raise ValueError(f"--survey {args.survey}: {err}") from err
+        elif args.schema:
+            raise ValueError("--schema needs --survey (the configuration whose core-hours to estimate)")
+        print(
+            f"ringsim bench: accuracy against cost, {settings.size} size, knobs {', '.join(settings.knobs)}",
+            file=sys.stderr,
+            flush=True,
+        )
+        results = benchmarks.accuracy_cost(
+            settings, plan, progress=lambda text: print(f"  {text}", file=sys.stderr, flush=True)
+        )
+        table = benchmarks.format_accuracy_table(results)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as f:
             json.dump(results, f, indent=2)
-    print(format_table(results))
+    print(table)
     return 0
 
 
@@ -165,12 +238,45 @@ def main(argv: Sequence[str] | None = None) -> int:
     scene_arguments(p)
     p.add_argument("--orbits", type=float, default=1.0, help="orbital periods to simulate (default 1)")
     p.set_defaults(run=simulate)
-    b = sub.add_parser("bench", help="cost of each effect (gravity, friction/spins, restitution law, sizes)")
-    b.add_argument("--a-km", type=float, default=130_000.0)
-    b.add_argument("--orbits", type=float, default=0.2, help="orbits per timed run (default 0.2)")
-    b.add_argument("--repeats", type=int, default=3, help="timed runs per variant; the median is reported")
+    b = sub.add_parser(
+        "bench",
+        help="cost of each effect (gravity, friction/spins, restitution law, sizes, stepping), or with --study "
+        "accuracy the accuracy against the cost of every numerical knob",
+    )
+    b.add_argument(
+        "--study",
+        choices=("effects", "accuracy", "speed"),
+        default="effects",
+        help="effects: what each effect costs (default); accuracy: error against cost of each numerical knob; "
+        "speed: fast against paper mode on the scenes of fast mode's targets, and peak memory",
+    )
+    b.add_argument("--a-km", type=float, default=130_000.0, help="distance of the standard scene, km")
+    b.add_argument("--orbits", type=float, help="orbits per timed run (default 0.2; accuracy: the size's)")
+    b.add_argument("--repeats", type=int, help="timed runs per variant, the median is reported (default 3)")
+    size = b.add_mutually_exclusive_group()
+    size.add_argument("--size", choices=("smoke", "quick", "full"), help="accuracy study size (default quick)")
+    size.add_argument("--quick", dest="size", action="store_const", const="quick", help="--size quick (~3 min)")
+    size.add_argument("--full", dest="size", action="store_const", const="full", help="--size full")
+    b.add_argument("--samples", type=int, help="accuracy: c_total samples per timed run")
+    b.add_argument("--speeds", help="accuracy: two-body impact speeds in m/s, comma-separated (e.g. 2e-4,1e-3)")
+    b.add_argument("--energy-orbits", type=float, help="accuracy: orbits of the contact-free cluster's energy run")
+    b.add_argument("--aggregate-orbits", type=float, help="accuracy: orbits of the prepared aggregate's run")
+    b.add_argument("--knobs", help="accuracy: comma-separated knobs to study (default all; an unknown name lists them)")
+    b.add_argument("--survey", help="accuracy: a survey configuration whose core-hours to estimate from the costs")
+    b.add_argument("--schema", help="the schema of --survey (default: schema.yaml beside it)")
     b.add_argument("--json", help="also write the results to this JSON file")
     b.set_defaults(run=bench)
+    v = sub.add_parser(
+        "validate-fast",
+        help="fast against paper mode over seeds: observables (Welch's t-test) and accretion counts",
+        add_help=False,
+    )
+    v.set_defaults(run=None)
+    known, rest = parser.parse_known_args(argv)
+    if known.command == "validate-fast":
+        from .validation import main as validate
+
+        return validate(rest)
     args = parser.parse_args(argv)
     try:
         return int(args.run(args))

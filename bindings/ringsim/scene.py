@@ -38,6 +38,7 @@ class Gravity:
     r_grav: float = 30.0  # m
     dt_orbits: float = 0.001  # ΔT in orbital periods
     expansion: str = "linear"  # "constant" | "linear"
+    precision: str = "double"  # "double" | "mixed": pair terms in single precision (relative force error < 1e-5)
 
 
 @dataclass
@@ -73,6 +74,7 @@ class Scene:
     planet_gm: float = _core.SATURN_GM  # m^3 s^-2
     frame: str = "hill"  # "hill" (Hill's equations 7-9) | "inertial" (free space, plain periodic box)
     steps_per_impact: float = 50.0  # RK4 steps per impact duration π/ω0
+    stepping: str = "fast"  # "fast": free particles in one exact step per ΔT | "paper": every particle every RK4 step
     sizes: Sizes = field(default_factory=Sizes)
     gravity: Gravity = field(default_factory=Gravity)
     impacts: Impacts = field(default_factory=Impacts)
@@ -81,7 +83,7 @@ class Scene:
     @classmethod
     def standard(cls, **overrides: Any) -> Scene:
         """The paper's standard case (N = 500, r = 1 m, τ = 0.25, Bridges ε_n, k_f = 0, ΔT = 0.001,
-        ω0/Ω = 400, linear gravity expansion, R_grav = 30 m), with top-level overrides."""
+        ω0/Ω = 400, linear gravity expansion, R_grav = 30 m; fast stepping), with top-level overrides."""
         return cls(**overrides)
 
     def to_core(self) -> _core.SceneConfig:

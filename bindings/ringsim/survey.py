@@ -143,6 +143,29 @@ class Value:
     q_H: float
 
 
+# The planner's paper-mode cost model, single core: seconds per RK4 step, per particle-step (impacts) and per gravity
+# pair and refresh. Calibrated on the 79 runs of the quick survey (2026-12-16, a 2 GHz Xeon core), whose measured
+# times are 0.3-2.9 times the model's (median 1.0; the slowest are runs where everything clumps).
+SECONDS_PER_STEP = 1.65e-4
+SECONDS_PER_PARTICLE_STEP = 1.65e-7
+SECONDS_PER_GRAVITY_PAIR = 5.6e-8
+
+
+def model_seconds(scene: Scene, orbits: float) -> float:
+    """Single-core seconds of `orbits` orbital periods of `scene` in paper mode by the planner's cost model: steps
+    times (SECONDS_PER_STEP + N SECONDS_PER_PARTICLE_STEP) plus gravity refreshes times N(N-1)/2 pairs times
+    SECONDS_PER_GRAVITY_PAIR. Its relative costs (N, ω0/Ω, ΔT, orbits) are what a survey estimate rests on; its
+    absolute scale is one machine's, which :func:`ringsim.bench.survey_core_hours` replaces by a measured one."""
+    derived = scene.derived
+    n = scene.n_particles
+    steps = derived["steps_per_orbit"] * orbits
+    refreshes = steps / derived["steps_per_gravity"] if scene.gravity.enabled else 0.0
+    return float(
+        steps * (SECONDS_PER_STEP + n * SECONDS_PER_PARTICLE_STEP)
+        + refreshes * n * (n - 1) / 2 * SECONDS_PER_GRAVITY_PAIR
+    )
+
+
 @dataclass(frozen=True)
 class Run:
     """One simulation: a scene, its run settings and where its file goes."""
@@ -157,16 +180,11 @@ class Run:
 
     def estimate(self) -> dict[str, float]:
         """Rough single-core cost of a run: runtime (minutes) and memory (MB) requests for a scheduler.
-        Paper mode costs ~1.65e-4 s per step plus ~1.65e-7 s per particle-step for impacts and ~5.6e-8 s per
-        gravity pair and refresh: calibrated on the 79 runs of the quick survey (2026-12-16, a 2 GHz Xeon core),
-        whose measured times are 0.3-2.9 times this (median 1.0; the slowest are runs where everything clumps),
-        so the request is 4 times the estimate plus 10 minutes."""
-        derived = self.scene.derived
+        "seconds" is :func:`model_seconds` of the run (paper mode); measured times are 0.3-2.9 times it on the
+        calibration machine, so the request is 4 times the estimate plus 10 minutes."""
         n = self.scene.n_particles
         orbits = self.settings.orbits
-        steps = derived["steps_per_orbit"] * orbits
-        refreshes = steps / derived["steps_per_gravity"] if self.scene.gravity.enabled else 0.0
-        seconds = steps * (1.65e-4 + n * 1.65e-7) + refreshes * n * (n - 1) / 2 * 5.6e-8
+        seconds = model_seconds(self.scene, orbits)
         samples = orbits / self.settings.sample_every
         records_mb = samples * n * 4 / 1e6 + orbits / self.settings.snapshot_every * n * 80 / 1e6
         return {
@@ -211,6 +229,10 @@ class Survey:
 
     def source(self, experiment: str, value: Value, a_km: int, seed: int) -> Run:
         return self.runs[self.sources[self.experiments[experiment].point_id(value, a_km, seed)]]
+
+    def model_seconds(self) -> float:
+        """Single-core seconds of every distinct run by the planner's cost model (:func:`model_seconds`)."""
+        return sum(model_seconds(run.scene, run.settings.orbits) for run in self.runs.values())
 
     def run_files(self, experiment: str) -> list[str]:
         """Every run file an experiment reads, in the order of its points."""

@@ -2,6 +2,7 @@
 #include <pybind11/pybind11.h>
 
 #include "bindings.hpp"
+#include "gravity.hpp"
 #include "restitution.hpp"
 #include "scene.hpp"
 #include "units.hpp"
@@ -29,6 +30,8 @@ void export_physics(py::module_& m) {
       [](double v_n, double v_c, double exponent, double floor) { return BridgesLaw{v_c, exponent, floor}.eps(v_n); },
       py::arg("v_n"), py::arg("v_c") = 7.7e-5, py::arg("exponent") = -0.234, py::arg("floor") = 0.25,
       "Bridges et al. restitution law, eq. (19); speeds in m/s.");
+  m.def("gravity_instruction_set", &gravity_instruction_set,
+        "The instruction set of the gravity pair loop on this CPU: 'avx512', 'avx2' or 'base'.");
   m.def("hill_r_p", &hill_r_p, py::arg("planet_gm"), py::arg("a_km"), py::arg("r1"), py::arg("r2"), py::arg("density"),
         "r_p = (r1 + r2)/R_Hill of eqs. (4)-(5); radii in m, density in kg/m^3.");
 }

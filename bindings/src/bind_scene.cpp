@@ -44,7 +44,8 @@ void export_scene(py::module_& m) {
       .def_readwrite("enabled", &GravityConfig::enabled)
       .def_readwrite("r_grav", &GravityConfig::r_grav)
       .def_readwrite("dt_orbits", &GravityConfig::dt_orbits)
-      .def_readwrite("expansion", &GravityConfig::expansion);
+      .def_readwrite("expansion", &GravityConfig::expansion)
+      .def_readwrite("precision", &GravityConfig::precision);
   py::class_<ImpactConfig>(m, "ImpactConfig")
       .def(py::init<>())
       .def_readwrite("omega0_over_omega", &ImpactConfig::omega0_over_omega)
@@ -68,6 +69,7 @@ void export_scene(py::module_& m) {
       .def_readwrite("c_init", &SceneConfig::c_init)
       .def_readwrite("frame", &SceneConfig::frame)
       .def_readwrite("steps_per_impact", &SceneConfig::steps_per_impact)
+      .def_readwrite("stepping", &SceneConfig::stepping)
       .def_readwrite("sizes", &SceneConfig::sizes)
       .def_readwrite("gravity", &SceneConfig::gravity)
       .def_readwrite("impacts", &SceneConfig::impacts)

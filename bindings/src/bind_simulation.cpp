@@ -44,6 +44,11 @@ py::dict counters_dict(const Counters& c) {
   d["max_overlap_j"] = c.max_overlap_j;
   d["max_overlap_step"] = c.max_overlap_step;
   d["max_onset_speed"] = c.max_onset_speed;
+  d["deep_onsets"] = c.deep_onsets;
+  d["busy_particle_steps"] = c.busy_particle_steps;
+  d["free_particle_steps"] = c.free_particle_steps;
+  d["fast_steps"] = c.fast_steps;
+  d["fast_redos"] = c.fast_redos;
   d["wall_seconds"] = c.wall_seconds;
   return d;
 }
@@ -65,6 +70,13 @@ Counters counters_from(const py::dict& d) {
   c.max_overlap_step = i64("max_overlap_step");
   c.max_onset_speed = f64("max_onset_speed");
   c.wall_seconds = f64("wall_seconds");
+  // Absent from checkpoints written before fast mode existed.
+  auto i64_or_zero = [&](const char* k) { return d.contains(k) ? i64(k) : std::int64_t{0}; };
+  c.deep_onsets = i64_or_zero("deep_onsets");
+  c.busy_particle_steps = i64_or_zero("busy_particle_steps");
+  c.free_particle_steps = i64_or_zero("free_particle_steps");
+  c.fast_steps = i64_or_zero("fast_steps");
+  c.fast_redos = i64_or_zero("fast_redos");
   return c;
 }
 

@@ -83,3 +83,13 @@ def figure_runs(wildcards):
     """Run files a snapshot figure draws particles from (empty for the others)."""
     name = FIGURE_RUNS.get(wildcards.figure)
     return SURVEY.run_files(name) if name else []
+
+
+def accuracy_params(wildcards):
+    """The study's settings (config bench.accuracy) as command-line options."""
+    acc = config["bench"]["accuracy"]
+    return (
+        f"--size {acc['size']} --orbits {acc['orbits']} --repeats {acc['repeats']} --samples {acc['samples']} "
+        f"--speeds {','.join(str(v) for v in acc['speeds'])} --energy-orbits {acc['energy_orbits']} "
+        f"--aggregate-orbits {acc['aggregate_orbits']}"
+    )

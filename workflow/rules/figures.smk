@@ -25,3 +25,24 @@ rule figure:
         "../envs/ringsim.yaml"
     script:
         "../scripts/figures.py"
+
+
+# The accuracy-versus-cost figure: error against cost per orbit, one curve per numerical knob, from the study's JSON.
+
+
+rule figure_accuracy_cost:
+    input:
+        "results/bench/accuracy_cost.json",
+    output:
+        "results/figures/accuracy_cost.png",
+    log:
+        "results/logs/figures/accuracy_cost.log",
+    params:
+        survey=survey_json(),
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    conda:
+        "../envs/ringsim.yaml"
+    script:
+        "../scripts/accuracy_figure.py"

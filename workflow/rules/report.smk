@@ -1,5 +1,6 @@
-# One self-contained HTML file: every table and figure, the paper's values and our difference, the
-# configuration and software version, and the runs and CPU-hours each item rests on.
+# One self-contained HTML file: every table and figure, the paper's values and our difference, what each effect
+# costs and the accuracy-versus-cost study, the configuration and software version, and the runs and CPU-hours
+# each item rests on.
 
 
 rule report:
@@ -8,8 +9,12 @@ rule report:
         figures=expand("results/figures/{figure}.png", figure=FIGURES),
         analyses=analyses(EXPERIMENTS),
         bench="results/bench/effects.json",
+        accuracy="results/bench/accuracy_cost.json",
+        accuracy_figure="results/figures/accuracy_cost.png",
         runs=[run.path for run in SURVEY.runs.values()],
-        captions=[workflow.source_path(f"../../reports/captions/{item}.md") for item in TABLES + FIGURES],
+        captions=[
+            workflow.source_path(f"../../reports/captions/{item}.md") for item in TABLES + FIGURES + ["accuracy_cost"]
+        ],
         template=workflow.source_path("../../reports/template.html"),
     output:
         "results/report.html",

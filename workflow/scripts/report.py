@@ -1,14 +1,16 @@
 """The survey's report: ONE self-contained HTML file (figures embedded as data: URIs, the style inline) with
 every table (results/tables/tableN.html) and figure (results/figures/figNN.png), its caption
 (reports/captions/), the paper comparison, the runs and CPU-hours each item rests on, what each effect costs
-(results/bench/effects.json, from `ringsim bench --json`), and the configuration and provenance of the survey.
+(results/bench/effects.json, from `ringsim bench --json`), accuracy against cost (results/bench/accuracy_cost.json
+from `ringsim bench --study accuracy --json`, and its figure results/figures/accuracy_cost.png), and the
+configuration and provenance of the survey.
 The page is reports/template.html with its $placeholders filled in.
 
 Outside Snakemake, in a folder whose results/ holds a finished survey (the experiments of each item are those of
 workflow/rules/common.smk, TABLE_EXPERIMENTS and FIGURE_EXPERIMENTS):
   python workflow/scripts/report.py --results results --config config/config.yaml -o results/report.html
   python workflow/scripts/report.py --results /tmp/smokerun/results --config config/smoke.yaml \\
-      --figures /tmp/some_pngs --bench /tmp/bench.json -o /tmp/report.html
+      --figures /tmp/some_pngs --bench /tmp/bench.json --accuracy /tmp/accuracy.json -o /tmp/report.html
 """
 
 import argparse
@@ -312,6 +314,8 @@ def bench_section(bench_path: Path, label: str) -> str:
         )
         rows = []
         for name, row in items:
+            if "error" in row:
+                name = f"{name} (not measured: {row['error']})"
             rows.append(
                 f'<tr><td class="label">{esc(name)}</td><td class="num">{sig(row.get("s_per_orbit"))}</td>'
                 f'<td class="num">{sig(row.get("ratio"))}</td><td>{esc(row.get("relative_to", ""))}</td>'
@@ -326,6 +330,163 @@ def bench_section(bench_path: Path, label: str) -> str:
             + "</tbody></table></div>"
         )
     return "\n".join(parts)
+
+
+ACCURACY_ERRORS = (
+    ("eps_n", "ε<sub>n</sub> error"),
+    ("energy", "|ΔE/E| per orbit"),
+    ("aggregate_spin", "Aggregate spin error"),
+    ("c_total", "c<sub>total</sub> deviation"),
+)
+
+
+NOT_MEASURED = '<span class="na">–</span>'
+
+
+def sci(x: Any, digits: int = 2) -> str:
+    """x as m×10^e with `digits` significant digits (errors and counts over many decades); 0 stays 0."""
+    try:
+        x = float(x)
+    except (TypeError, ValueError):
+        return NOT_MEASURED
+    if not math.isfinite(x):
+        return NOT_MEASURED
+    if x == 0:
+        return "0"
+    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
+    return f"{mantissa}×10<sup>{int(exponent)}</sup>".replace("-", "\u2212")
+
+
+def _value_cell(value: Any) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+def measured_scale(config_json: str, run_files: Sequence[str]) -> dict[str, float] | None:
+    """This survey's own runs against the planner's cost model: measured CPU-hours, model hours, their ratio (None
+    without run files or when the configuration does not plan)."""
+    import netCDF4
+
+    from ringsim.survey import model_seconds, plan
+
+    if not run_files:
+        return None
+    try:
+        runs = {run.path: run for run in plan(json.loads(config_json)).runs.values()}
+    except (ValueError, KeyError, TypeError):
+        return None
+    measured = model = 0.0
+    counted = 0
+    for path in sorted(set(run_files)):
+        run = next((r for p, r in runs.items() if path.endswith(p)), None)
+        if run is None:
+            continue
+        with netCDF4.Dataset(path) as ds:
+            measured += float(ds.getncattr("wall_seconds"))
+        model += model_seconds(run.scene, run.settings.orbits)
+        counted += 1
+    if not counted or model <= 0:
+        return None
+    return {"runs": counted, "measured_hours": measured / 3600, "model_hours": model / 3600, "ratio": measured / model}
+
+
+def accuracy_section(
+    accuracy_path: Path, png: Path, captions_dir: Path, label: str, reduced: bool, scale: Mapping[str, float] | None
+) -> tuple[str, str]:
+    """The accuracy-versus-cost study (`ringsim bench --study accuracy --json`): its figure, one table of every knob
+    value (cost, pair evaluations, errors), what is not measured and why, and the paper survey's core-hours
+    estimated from the measured costs: the study's, and this survey's own runs (`scale`, from measured_scale)."""
+    data = json.loads(accuracy_path.read_text(encoding="utf-8"))
+    if not isinstance(data, dict) or data.get("study") != "accuracy" or "rows" not in data:
+        raise ValueError(f"{accuracy_path}: expected the output of `ringsim bench --study accuracy --json`")
+    title, text = caption(captions_dir, "accuracy_cost")
+    image = png.read_bytes()
+    if not image.startswith(b"\x89PNG\r\n\x1a\n"):
+        raise ValueError(f"{png} is not a PNG file")
+    uri = "data:image/png;base64," + base64.b64encode(image).decode("ascii")
+    s = data["settings"]
+    survey = f'<span class="survey">{esc(label)}</span>' + (" (reduced: see the banner)" if reduced else "")
+    rows = []
+    knob_of = {k["knob"]: k for k in data["knobs"]}
+    previous = None
+    for row in data["rows"]:
+        knob = knob_of.get(row["knob"], {})
+        name = esc(row.get("label", row["knob"])) if row["knob"] != previous else ""
+        previous = row["knob"]
+        marks = []
+        if row.get("default"):
+            marks.append("default")
+        if row.get("most_accurate") and len(knob.get("values", [])) > 1:
+            marks.append("most accurate")
+        value = esc(_value_cell(row["value"])) + (f" <small>({', '.join(marks)})</small>" if marks else "")
+        if row.get("same_trajectory_as_default"):
+            value += " <small>(= default's trajectory)</small>"
+        if "not_measured" in row:
+            rows.append(
+                f'<tr><td class="label">{name}</td><td>{value}</td><td colspan="7" class="na">not measured: '
+                f"{esc(row['not_measured'])}</td></tr>"
+            )
+            continue
+        errors = row.get("errors", {})
+        cells = "".join(
+            f'<td class="num">{sci(errors.get(key)) if errors.get(key) is not None else NOT_MEASURED}</td>'
+            for key, _ in ACCURACY_ERRORS
+        )
+        rows.append(
+            f'<tr><td class="label">{name}</td><td>{value}</td><td class="num">{sig(row.get("s_per_orbit"))}</td>'
+            f'<td class="num">{sig(row.get("ratio"))}</td>'
+            f'<td class="num">{sci(row.get("pair_evaluations_per_orbit"), 3)}</td>{cells}</tr>'
+        )
+    table_caption = (
+        f"<strong>Accuracy against cost.</strong> {esc(data.get('size', ''))} size of the study: the standard scene at "
+        f"a = {float(data.get('a_km', math.nan)):,.0f} km in paper mode, median of {esc(s.get('repeats'))} interleaved "
+        f"runs of {float(s.get('orbits', math.nan)):g} orbits per value; ratio to the default setting measured in the "
+        "same run; "
+        f"CPU: {esc(data.get('cpu', 'unknown'))}; {esc(data.get('software', ''))}. Measured for the {survey}. "
+        "– : not measured (see below)."
+    )
+    header = "".join(f"<th>{h}</th>" for _, h in ACCURACY_ERRORS)
+    table = (
+        f'<div class="scroll"><table class="ringsim-table accuracy"><caption>{table_caption}</caption><thead><tr>'
+        "<th>Knob</th><th>Value</th><th>Wall time [s per orbit]</th><th>Ratio</th><th>Pair evaluations per orbit</th>"
+        f"{header}</tr></thead><tbody>" + "".join(rows) + "</tbody></table></div>"
+    )
+    measures = "".join(f"<li>{esc(text)}.</li>" for text in data.get("measures", {}).values())
+    skipped = "".join(
+        f"<li><strong>{esc(item['what'])}</strong> for {esc(', '.join(item['knobs']))}: {esc(item['why'])}.</li>"
+        for item in data.get("not_measured", [])
+    )
+    parts = [
+        f'<section class="item" id="accuracy_cost">\n<h3>{title}</h3>\n<figure>\n'
+        f'<img src="{uri}" alt="{esc(re.sub("<[^>]+>", "", title))}">\n<figcaption>{text}</figcaption>\n</figure>',
+        table,
+        f'<p class="note">The errors.</p><ul class="note">{measures}</ul>',
+        f'<p class="note">Not measured.</p><ul class="note">{skipped}</ul>',
+    ]
+    est = data.get("survey_estimate")
+    if est:
+        hours = est.get("core_hours", {})
+        modes = " and ".join(f"{sig(h)} core-hours in {esc(mode)} mode" for mode, h in hours.items())
+        parts.append(
+            f'<p class="note"><strong>The {esc(est.get("label", "paper survey"))}</strong> ({_count(est.get("runs"))} '
+            f"runs) on this CPU: {modes} (the planner's model alone, calibrated on another machine and day: "
+            f"{sig(est.get('model_core_hours'))}). {esc(est.get('formula', ''))}.</p>"
+        )
+        if scale and est.get("model_core_hours"):
+            parts.append(
+                f'<p class="note"><strong>From this survey\'s own runs:</strong> its {_count(scale["runs"])} '
+                f"simulations took {sig(scale['measured_hours'])} CPU-hours, {sig(scale['ratio'])} times the planner's "
+                f"model of them ({sig(scale['model_hours'])}); at that ratio the "
+                f"{esc(est.get('label', 'paper survey'))} needs about "
+                f"{sig(float(est['model_core_hours']) * scale['ratio'])} core-hours in the stepping these runs used "
+                "(an estimate: the model scales with N, steps and gravity pairs, not with how many runs clump).</p>"
+            )
+    else:
+        parts.append('<p class="note">No survey was given to the study (<code>--survey</code>): no core-hours.</p>')
+    parts.append(
+        f'<p class="rests">{survey}; rests on: the study\'s own runs, {sig(float(data.get("wall_seconds", 0)) / 3600)} '
+        "CPU-hours.</p>\n</section>"
+    )
+    return title, "\n".join(parts)
 
 
 def _count(x: Any) -> str:
@@ -422,6 +583,8 @@ def write_report(
     output: str,
     log: str | None,
     run_files: Sequence[str] = (),
+    accuracy: str | None = None,
+    accuracy_figure: str | None = None,
 ) -> None:
     with logged(log) as logger:
         captions_dir = first_existing([*captions_dirs, REPO / "reports" / "captions"], "fig01.md", "captions")
@@ -507,6 +670,19 @@ def write_report(
             f'<section id="costs">\n<h2>What each effect costs</h2>\n{bench_section(Path(bench), label)}\n</section>'
         )
         contents.append(("costs", "What each effect costs", []))
+        if accuracy:
+            if not accuracy_figure:
+                raise FileNotFoundError("the accuracy-versus-cost section needs its figure (accuracy_cost.png)")
+            heading, html_text = accuracy_section(
+                Path(accuracy),
+                Path(accuracy_figure),
+                captions_dir,
+                label,
+                bool(reduced_text),
+                measured_scale(config_json, run_files),
+            )
+            body.append(f'<section id="accuracy">\n<h2>Accuracy versus cost</h2>\n{html_text}\n</section>')
+            contents.append(("accuracy", "Accuracy versus cost", [("accuracy_cost", heading)]))
         body.append(
             '<section id="provenance">\n<h2>Configuration and provenance</h2>\n'
             f"{provenance_section(survey, config_json, info, built)}\n</section>"
@@ -570,6 +746,8 @@ def main() -> None:
             sm.output[0],
             sm.log[0],
             list(sm.input.runs),
+            sm.input.accuracy,
+            sm.input.accuracy_figure,
         )
         return
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -578,6 +756,11 @@ def main() -> None:
     parser.add_argument("--figures", help="folder of fig01.png ... fig13.png (default: RESULTS/figures)")
     parser.add_argument("--tables", help="folder of tableN.csv/.html (default: RESULTS/tables)")
     parser.add_argument("--bench", help="ringsim bench --json output (default: RESULTS/bench/effects.json)")
+    parser.add_argument(
+        "--accuracy",
+        help="ringsim bench --study accuracy --json output (default: RESULTS/bench/accuracy_cost.json)",
+    )
+    parser.add_argument("--accuracy-figure", help="its figure (default: the figures folder's accuracy_cost.png)")
     parser.add_argument("--captions", default=str(REPO / "reports" / "captions"), help="the captions folder")
     parser.add_argument("--template", default=str(REPO / "reports" / "template.html"), help="the page skeleton")
     parser.add_argument("-o", "--output", help="the report (default: RESULTS/report.html)")
@@ -604,6 +787,8 @@ def main() -> None:
         args.output or str(results / "report.html"),
         None,
         [str(results.parent / run.path) for run in plan.runs.values()],
+        args.accuracy or str(results / "bench" / "accuracy_cost.json"),
+        args.accuracy_figure or str(figures_dir / "accuracy_cost.png"),
     )
 
 

@@ -1,0 +1,165 @@
+"""Fast mode's speed against paper mode on the scenes of its targets (``ringsim bench --study speed``).
+
+Each scene is first brought to the state it is timed in by fast mode (the standard layer at 130 000 km after its
+hot start has cooled, the layer at 145 000 km once aggregates have formed), then paper mode, fast mode and fast
+mode with mixed-precision gravity each advance copies of that state, interleaved over the repeats so that a shared
+machine slows all alike; the table gives medians and ratios to paper mode from the same repeats. Seconds per
+50-orbit run are the measured seconds per orbit times 50. Peak memory is that of a separate ``ringsim run``
+process (its sampling and output included).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from . import _core
+from .provenance import cpu_model, software
+from .scene import Gravity, Scene
+from .simulation import Simulation
+
+MODES: dict[str, dict[str, Any]] = {
+    "paper": {"stepping": "paper"},
+    "fast": {"stepping": "fast"},
+    "fast, mixed-precision gravity": {"stepping": "fast", "gravity.precision": "mixed"},
+}
+
+
+@dataclasses.dataclass
+class SpeedSettings:
+    """Sizes of the study; orbits in orbital periods."""
+
+    warm_orbits_130: float = 3.0  # fast mode, to cool the hot start
+    warm_orbits_145: float = 12.0  # fast mode, until aggregates hold most particles
+    timed_orbits: float = 0.05
+    timed_orbits_large: float = 0.01  # N = 5000
+    repeats: int = 3
+    memory_orbits: float = 0.2
+
+    def validate(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if not (value > 0 if f.name != "repeats" else isinstance(value, int) and value >= 1):
+                raise ValueError(f"speed setting '{f.name}' = {value!r} is not allowed: must be > 0 (repeats >= 1)")
+
+
+def scenes() -> dict[str, Scene]:
+    """The target scenes (standard unless stated)."""
+    return {
+        "a = 130 000 km": Scene.standard(a_km=130_000.0),
+        "a = 145 000 km": Scene.standard(a_km=145_000.0),
+        "N = 500": Scene.standard(),
+        "N = 5000, L = 250 m, R_grav = 70 m": Scene.standard(n_particles=5000, gravity=Gravity(r_grav=70.0)),
+    }
+
+
+def _prepared(scene: Scene, orbits: float) -> tuple[Any, Any, Any]:
+    sim = Simulation(scene.with_values({"stepping": "fast"}))
+    sim.run(orbits)
+    return sim.positions.copy(), sim.velocities.copy(), sim.spins.copy()
+
+
+def _timed(scene: Scene, state: tuple[Any, Any, Any], orbits: float) -> dict[str, float]:
+    sim = Simulation(scene)
+    sim.set_state(*state)
+    start = time.perf_counter()
+    sim.run(orbits)
+    wall = time.perf_counter() - start
+    c = sim.counters
+    per_orbit = {k: c[k] / orbits for k in ("contact_pair_evaluations", "gravity_pair_evaluations", "impacts")}
+    busy = c["busy_particle_steps"] / (c["steps"] * len(state[0]))  # fraction of particle-steps sub-stepped
+    return {"s_per_orbit": wall / orbits, **per_orbit, "busy_fraction": busy}
+
+
+# A child that runs `ringsim run` and reports its own peak resident memory (kB on Linux) on its last line.
+_MEASURED_RUN = (
+    "import resource, sys\n"
+    "from ringsim.cli import main\n"
+    "rc = main(sys.argv[1:])\n"
+    "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)\n"
+    "sys.exit(rc)\n"
+)
+
+
+def peak_memory_mb(scene_overrides: Sequence[str], orbits: float) -> float:
+    """Peak resident memory (MB) of one ``ringsim run`` process of the standard scene with the overrides."""
+    with tempfile.TemporaryDirectory(prefix="ringsim-speed-") as tmp:
+        command = [sys.executable, "-c", _MEASURED_RUN, "run", "--orbits", str(orbits), "--checkpoint-every", "0"]
+        command += ["--sample-every", str(orbits / 2), "--snapshot-every", str(orbits), "-o", str(Path(tmp) / "m.nc")]
+        for item in scene_overrides:
+            command += ["--set", item]
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}
+        done = subprocess.run(command, check=True, capture_output=True, text=True, env=env)
+    return float(done.stdout.strip().splitlines()[-1]) / 1024.0
+
+
+def speed_study(settings: SpeedSettings | None = None, memory: bool = True) -> dict[str, Any]:
+    settings = settings or SpeedSettings()
+    settings.validate()
+    warm = {"a = 130 000 km": settings.warm_orbits_130, "a = 145 000 km": settings.warm_orbits_145}
+    rows: dict[str, Any] = {}
+    for name, scene in scenes().items():
+        large = scene.n_particles > 1000
+        orbits = settings.timed_orbits_large if large else settings.timed_orbits
+        state = _prepared(scene, warm.get(name, 0.0)) if name in warm else _prepared(scene, 0.002)
+        samples: dict[str, list[dict[str, float]]] = {mode: [] for mode in MODES}
+        for _ in range(settings.repeats):
+            for mode, values in MODES.items():
+                samples[mode].append(_timed(scene.with_values(values), state, orbits))
+        row: dict[str, Any] = {"timed_orbits": orbits, "warm_orbits": warm.get(name, 0.002), "modes": {}}
+        for mode, runs in samples.items():
+            median = statistics.median(r["s_per_orbit"] for r in runs)
+            pairs = zip(samples["paper"], runs, strict=True)  # ratios within one repeat share the machine's state
+            ratio = statistics.median(p["s_per_orbit"] / r["s_per_orbit"] for p, r in pairs)
+            row["modes"][mode] = {**runs[0], "s_per_orbit": median, "s_per_50_orbits": 50.0 * median, "speedup": ratio}
+        rows[name] = row
+    small, big = rows["N = 500"]["modes"], rows["N = 5000, L = 250 m, R_grav = 70 m"]["modes"]
+    scaling = {mode: big[mode]["s_per_orbit"] / small[mode]["s_per_orbit"] for mode in MODES}
+    result: dict[str, Any] = {
+        "cpu": cpu_model(),
+        "software": software(),
+        "gravity_instruction_set": _core.gravity_instruction_set(),
+        "settings": dataclasses.asdict(settings),
+        "scenes": rows,
+        "n5000_over_n500": scaling,
+    }
+    if memory:
+        result["peak_memory_mb"] = {
+            "N = 500": peak_memory_mb(["stepping=fast"], settings.memory_orbits),
+            "N = 5000": peak_memory_mb(
+                ["stepping=fast", "n_particles=5000", "gravity.r_grav=70"], settings.memory_orbits
+            ),
+        }
+    return result
+
+
+def format_speed_table(result: dict[str, Any]) -> str:
+    lines = [
+        f"fast against paper mode, medians of {result['settings']['repeats']} interleaved repeats; "
+        f"CPU: {result['cpu']} (gravity loop: {result['gravity_instruction_set']})",
+        f"{'scene':36s} {'mode':30s} {'s/orbit':>8s} {'s/50 orb':>9s} {'speedup':>8s} {'busy':>6s}",
+    ]
+    for name, row in result["scenes"].items():
+        for mode, m in row["modes"].items():
+            lines.append(
+                f"{name:36s} {mode:30s} {m['s_per_orbit']:8.3f} {m['s_per_50_orbits']:9.1f} {m['speedup']:8.2f} "
+                f"{m['busy_fraction']:6.3f}"
+            )
+    lines.append(
+        "N = 5000 over N = 500 per orbit: "
+        + ", ".join(f"{mode} {ratio:.1f}x" for mode, ratio in result["n5000_over_n500"].items())
+    )
+    if "peak_memory_mb" in result:
+        lines.append(
+            "peak memory of one `ringsim run`: "
+            + ", ".join(f"{k} {v:.0f} MB" for k, v in result["peak_memory_mb"].items())
+        )
+    return "\n".join(lines)

@@ -1,0 +1,192 @@
+"""Fast mode against paper mode on the same scenes: the statistical half of "equal physics".
+
+For every distance and seed both modes run the same scene for the same orbits; the per-run means after the discarded
+start of c_total, c_r, c_local, Q, impacts per orbit and ⟨H_q⟩ are compared between the modes with Welch's t-test
+over the seeds (the runs of one seed diverge chaotically after a few impacts, so they are independent samples of
+the same statistics). Fast mode passes where no observable's p-value is below `alpha`. For accreting distances the
+number of seeds that accrete is compared.
+
+Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import tempfile
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import stats
+
+from .analysis import run_summary
+from .provenance import cpu_model, software
+from .run import RunSettings, run
+from .scene import Scene
+
+OBSERVABLES = ("c_total", "c_r", "c_local", "toomre_q", "impact_rate", "mean_H_q")
+MODES = ("paper", "fast")
+
+
+def _summaries(scene: Scene, settings: RunSettings, workdir: Path) -> dict[str, Any]:
+    start = time.perf_counter()
+    path = run(scene, workdir / f"{scene.stepping}-{scene.a_km:g}-{scene.seed}.nc", settings, force=True)
+    wall = time.perf_counter() - start
+    import xarray as xr
+
+    with xr.open_dataset(path) as ds:
+        summary = run_summary(ds, q_h=5.0)
+        counters = {k: float(ds.attrs[f"counter_{k}"]) for k in ("deep_onsets", "fast_redos")}
+    path.unlink()
+    out = {name: float(summary[name]) for name in OBSERVABLES}
+    out["accreted"] = bool(summary["accreted_2"])
+    out["wall_seconds"] = wall
+    out.update(counters)
+    return out
+
+
+def welch(paper: Sequence[float], fast: Sequence[float]) -> dict[str, float]:
+    """Difference of the means, its standard error and Welch's two-sided p-value."""
+    a, b = np.asarray(paper, float), np.asarray(fast, float)
+    se = math.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size)
+    diff = float(b.mean() - a.mean())
+    if se == 0.0:
+        return {"difference": diff, "standard_error": 0.0, "p_value": 1.0 if diff == 0.0 else 0.0}
+    p = float(stats.ttest_ind(a, b, equal_var=False).pvalue)
+    return {"difference": diff, "standard_error": se, "p_value": p}
+
+
+def compare(
+    base: Scene,
+    distances: Sequence[float],
+    seeds: Sequence[int],
+    settings: RunSettings,
+    alpha: float = 0.01,
+    accretion_distances: Sequence[float] = (),
+) -> dict[str, Any]:
+    """Both modes at every distance and seed; statistics per observable, accretion counts, costs, verdict."""
+    if not seeds or len(seeds) < 2:
+        raise ValueError(f"seeds {list(seeds)!r} are not allowed: need at least 2 for a standard error")
+    if not 0 < alpha < 1:
+        raise ValueError(f"alpha = {alpha!r} is not allowed: must be in (0, 1)")
+    settings.validate()
+    for a_km in (*distances, *accretion_distances):
+        base.with_values({"a_km": a_km}).validate()
+    runs: dict[str, dict[str, list[dict[str, Any]]]] = {}
+    with tempfile.TemporaryDirectory(prefix="ringsim-validate-") as tmp:
+        for a_km in (*distances, *accretion_distances):
+            key = f"{a_km:g}"
+            runs[key] = {mode: [] for mode in MODES}
+            for seed in seeds:
+                for mode in MODES:
+                    scene = base.with_values({"a_km": a_km, "seed": seed, "stepping": mode})
+                    runs[key][mode].append(_summaries(scene, settings, Path(tmp)))
+                    print(f"validate: a = {key} km seed {seed} {mode} done", file=sys.stderr, flush=True)
+    verdict = True
+    table: dict[str, Any] = {}
+    for key, by_mode in runs.items():
+        row: dict[str, Any] = {
+            "accreting_seeds": {mode: sum(r["accreted"] for r in by_mode[mode]) for mode in MODES},
+            "seconds_per_run": {mode: float(np.median([r["wall_seconds"] for r in by_mode[mode]])) for mode in MODES},
+            "deep_onsets": {mode: float(sum(r.get("deep_onsets", 0.0) for r in by_mode[mode])) for mode in MODES},
+        }
+        if float(key) in [float(d) for d in distances]:
+            row["observables"] = {
+                name: {
+                    "paper_mean": float(np.mean([r[name] for r in by_mode["paper"]])),
+                    "fast_mean": float(np.mean([r[name] for r in by_mode["fast"]])),
+                    **welch([r[name] for r in by_mode["paper"]], [r[name] for r in by_mode["fast"]]),
+                }
+                for name in OBSERVABLES
+            }
+            row["equal"] = all(o["p_value"] >= alpha for o in row["observables"].values())
+            verdict &= row["equal"]
+        else:
+            row["equal"] = row["accreting_seeds"]["paper"] == row["accreting_seeds"]["fast"]
+            verdict &= row["equal"]
+        verdict &= row["deep_onsets"]["fast"] == 0
+        table[key] = row
+    return {
+        "cpu": cpu_model(),
+        "software": software(),
+        "scene": base.as_dict(),
+        "orbits": settings.orbits,
+        "discard": settings.discard_for(base),
+        "seeds": list(seeds),
+        "alpha": alpha,
+        "distances": table,
+        "runs": runs,
+        "equal": verdict,
+    }
+
+
+def format_table(result: dict[str, Any]) -> str:
+    lines = [
+        f"fast against paper mode: {len(result['seeds'])} seeds x {result['orbits']:g} orbits "
+        f"(discard {result['discard']:g}), Welch p >= {result['alpha']:g} required; CPU: {result['cpu']}",
+        f"{'a_km':>7s} {'observable':12s} {'paper':>11s} {'fast':>11s} {'diff/se':>8s} {'p':>6s}",
+    ]
+    for key, row in result["distances"].items():
+        for name, o in row.get("observables", {}).items():
+            ratio = o["difference"] / o["standard_error"] if o["standard_error"] else 0.0
+            lines.append(
+                f"{key:>7s} {name:12s} {o['paper_mean']:11.4g} {o['fast_mean']:11.4g} {ratio:8.2f} {o['p_value']:6.3f}"
+            )
+        acc, cost = row["accreting_seeds"], row["seconds_per_run"]
+        lines.append(
+            f"{key:>7s} accreting seeds paper {acc['paper']}, fast {acc['fast']}; s/run paper {cost['paper']:.1f}, "
+            f"fast {cost['fast']:.1f} ({cost['paper'] / cost['fast']:.1f}x); "
+            f"deep onsets fast {row['deep_onsets']['fast']:g}"
+        )
+    lines.append(f"equal physics: {'yes' if result['equal'] else 'NO'}")
+    return "\n".join(lines)
+
+
+def _numbers(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise ValueError(f"{text!r} is not allowed: comma-separated numbers, e.g. 120000,130000") from None
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="ringsim validate-fast", description=__doc__.split("\n\n")[0])
+    parser.add_argument("--distances", default="120000,130000", help="km, observables compared (default %(default)s)")
+    parser.add_argument("--accretion-distances", default="", help="km, accretion counts compared (e.g. 140000,146000)")
+    parser.add_argument("--seeds", type=int, default=5, help="seeds 0..S-1 (default %(default)s)")
+    parser.add_argument("--orbits", type=float, default=20.0, help="orbits per run (default %(default)s)")
+    parser.add_argument("--discard", type=float, default=5.0, help="orbits discarded (default %(default)s)")
+    parser.add_argument("--alpha", type=float, default=0.01, help="significance level (default %(default)s)")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scene override")
+    parser.add_argument("--json", type=Path, help="write the result here")
+    args = parser.parse_args(argv)
+    from .cli import overrides
+
+    try:
+        base = Scene.standard().with_values(overrides(args.set))
+        settings = RunSettings(orbits=args.orbits, discard=args.discard, snapshot_every=args.orbits, checkpoint_every=0)
+        result = compare(
+            base,
+            _numbers(args.distances),
+            list(range(args.seeds)),
+            settings,
+            alpha=args.alpha,
+            accretion_distances=_numbers(args.accretion_distances),
+        )
+    except ValueError as err:
+        print(f"ringsim validate-fast: {err}", file=sys.stderr)
+        return 2
+    print(format_table(result))
+    if args.json:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result, indent=1), encoding="utf-8")
+    return 0 if result["equal"] else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,187 @@
+"""Fast mode (core/engine.hpp, fast_step) against paper mode and against closed forms.
+
+Fast mode moves particles that cannot touch anything during a gravity interval in one exact step of Hill's
+equations under gravity's linear expansion and sub-steps only the busy ones by paper mode's RK4. So:
+- a free particle follows the analytic epicycle (and the closed form with a constant or linear forcing);
+- over a short horizon (0.01 orbit) every trajectory equals paper mode's to rounding: RK4 at ~4e4 steps per
+  orbit is exact to ~1e-16 per step for free motion, and the busy group runs paper mode's arithmetic;
+- no contact is met late: counters["deep_onsets"] (onsets deeper than one step of approach) stays zero;
+- mixed-precision gravity is within 1e-4 of double precision.
+The statistical equality over seeds and orbits is the validation benchmark (ringsim.validation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_hill_and_boundaries import hill_solution, periodic
+
+from ringsim import Friction, Gravity, Impacts, Scene, Simulation, Sizes
+
+HORIZON = 0.01  # orbits
+
+
+def _both(scene: Scene, orbits: float) -> tuple[Simulation, Simulation]:
+    paper = Simulation(scene.with_values({"stepping": "paper"}))
+    fast = Simulation(scene.with_values({"stepping": "fast"}))
+    paper.run(orbits)
+    fast.run(orbits)
+    return paper, fast
+
+
+SCENES = {
+    "standard 130000 km": Scene.standard(),
+    "aggregating 150000 km": Scene.standard(a_km=150_000.0),
+    "friction k_f = 0.5": Scene.standard(friction=Friction(enabled=True, k_f=0.5)),
+    "size distribution": Scene.standard(
+        sizes=Sizes(law="power_law", r_min=0.5, r_max=2.0, q=3.0), n_particles=300, gravity=Gravity(r_grav=25.0)
+    ),
+    "constant eps, no gravity": Scene.standard(
+        gravity=Gravity(enabled=False), impacts=Impacts(restitution="constant", eps_n=0.5)
+    ),
+    "constant expansion": Scene.standard(gravity=Gravity(expansion="constant")),
+}
+
+
+@pytest.mark.parametrize("name", SCENES)
+def test_short_horizon_equals_paper_mode(name):
+    scene = SCENES[name].with_values({"c_init": 5e-3})  # hot: many impacts within the horizon
+    paper, fast = _both(scene, HORIZON)
+    L = paper.derived["L"]
+    assert paper.counters["impacts"] >= 10  # the horizon holds impacts, so busy groups are exercised
+    assert fast.counters["impacts"] == paper.counters["impacts"]
+    assert np.max(np.abs(fast.positions - paper.positions)) / L <= 1e-8
+    assert np.max(np.abs(fast.velocities - paper.velocities)) / np.max(np.abs(paper.velocities)) <= 1e-8
+    if scene.friction.enabled:
+        assert np.max(np.abs(fast.spins - paper.spins)) <= 1e-8 * np.max(np.abs(paper.spins))
+    c = fast.counters
+    assert c["deep_onsets"] == 0 and paper.counters["deep_onsets"] == 0
+    assert c["free_particle_steps"] > 0 and c["busy_particle_steps"] > 0
+
+
+def test_free_particles_follow_the_epicycle():
+    """Two far-apart particles without gravity: every fast step is the exact solution of eqs. (7)-(9)."""
+    scene = Scene(n_particles=2, tau=1e-4, gravity=Gravity(enabled=False), stepping="fast")
+    sim = Simulation(scene)
+    omega = sim.derived["Omega"]
+    pos = np.array([[3.0, 0.0, 0.5], [-40.0, 20.0, -0.2]])
+    vel = np.array([[1e-3, -1.5 * omega * 3.0 + 2e-4, -3e-4], [-5e-4, 1.5 * omega * 40.0, 1e-4]])
+    sim.set_state(pos, vel, np.zeros((2, 3)))
+    sim.run(1.0)
+    c = sim.counters
+    assert c["busy_particle_steps"] == 0 and c["free_particle_steps"] == 2 * c["fast_steps"]
+    L = sim.derived["L"]
+    for i in range(2):
+        expected_p, expected_v = hill_solution(np.r_[pos[i], vel[i]], omega, np.array([sim.time]))
+        expected_p[0, 1] = periodic(expected_p[0, 1], L)  # y is periodic; x stays inside the box
+        assert np.allclose(sim.positions[i], expected_p[0], rtol=0, atol=1e-9)
+        assert np.allclose(sim.velocities[i], expected_v[0], rtol=0, atol=1e-12)
+
+
+def test_free_motion_under_linear_gravity_matches_rk4():
+    """A dilute gravitating layer (few impacts): fast steps under the linear expansion match paper mode's RK4
+    over 10 gravity intervals, including the jerk term."""
+    scene = Scene.standard(tau=0.02, n_particles=100, gravity=Gravity(r_grav=60.0, dt_orbits=0.002))
+    paper, fast = _both(scene, 0.02)
+    assert fast.counters["free_particle_steps"] >= 0.9 * 100 * fast.counters["fast_steps"]
+    assert np.max(np.abs(fast.positions - paper.positions)) <= 1e-9 * paper.derived["L"]
+    assert np.max(np.abs(fast.velocities - paper.velocities)) <= 1e-9 * np.max(np.abs(paper.velocities))
+
+
+def test_no_contact_is_met_late_over_a_run():
+    """Half an orbit of the standard scene: every onset is no deeper than paper mode's first-step overlap."""
+    sim = Simulation(Scene.standard(stepping="fast"))
+    sim.run(0.5)
+    c = sim.counters
+    assert c["impacts"] > 50
+    assert c["deep_onsets"] == 0
+    # fast mode sub-steps a small part of the layer: the work it saves, counted rather than timed
+    assert c["busy_particle_steps"] < 0.25 * 500 * c["steps"]
+
+
+def test_paper_mode_counts_no_deep_onsets_but_placed_overlaps():
+    """The deep-onset counter itself: zero in paper mode, one for a pair placed overlapping."""
+    sim = Simulation(Scene(n_particles=2, frame="inertial", tau=1e-4, gravity=Gravity(enabled=False)))
+    sim.set_state(np.array([[0.0, 0.0, 0.0], [1.99, 0.0, 0.0]]), np.zeros((2, 3)), np.zeros((2, 3)))
+    sim.advance(1)
+    assert sim.counters["deep_onsets"] == 1
+
+
+def test_fast_mode_resumes_bit_for_bit():
+    scene = Scene.standard(stepping="fast", c_init=3e-3)
+    whole = Simulation(scene)
+    whole.run(0.004)
+    part = Simulation(scene)
+    part.run(0.002)
+    saved = part.checkpoint()
+    resumed = Simulation(scene)
+    resumed.restore(saved)
+    resumed.run(0.002)
+    whole_state = (whole.positions, whole.velocities)
+    assert np.array_equal(resumed.positions, whole_state[0]) and np.array_equal(resumed.velocities, whole_state[1])
+
+
+def test_dense_layer_in_fast_mode():
+    """The dense layer of test_hard_stability (τ = 0.75, most particles busy): no contact met late, the deepest
+    overlap that of a free impact at the fastest onset speed (many-body squeezes or late onsets would exceed it),
+    and runs paused at the same steps repeat bit for bit."""
+    from test_hard_stability import DENSE, free_impact_peak_overlap
+
+    scene = DENSE.with_values({"stepping": "fast"})
+    a, b = Simulation(scene), Simulation(scene)
+    a.run(0.5)
+    for _ in range(5):
+        b.run(0.1)
+    c = a.counters
+    assert c["impacts"] > 500 and c["deep_onsets"] == 0
+    assert c["busy_particle_steps"] > 0.3 * 200 * c["steps"]  # dense: a real test of the busy group
+    peak = free_impact_peak_overlap(c["max_onset_speed"], scene.derived["omega0"]) / 2.0
+    assert 0.85 * peak <= c["max_overlap"] <= 1.1 * peak
+    assert np.array_equal(a.positions, b.positions) and np.array_equal(a.velocities, b.velocities)
+
+
+def test_absurd_speed_stops_naming_the_particle():
+    """1e308 m/s: fast mode moves the particle exactly by ~1e308 m, beyond any meaningful image; the run stops at
+    that step naming it (paper mode's RK4 overflows instead: test_hard_stability)."""
+    positions = np.array([[0.0, -16.0 + 8.0 * k, 0.0] for k in range(5)])
+    v = np.zeros((5, 3))
+    v[3, 0] = 1e308
+    sim = Simulation(
+        Scene(n_particles=5, tau=0.01, gravity=Gravity(enabled=False)),
+        positions=positions,
+        velocities=v,
+        radii=np.ones(5),
+    )
+    with pytest.raises(RuntimeError, match=r"non-finite by t = [0-9.]+ orbits \(step 1\): particle 3;"):
+        sim.run(0.1)
+    assert np.isfinite(np.delete(sim.positions, 3, axis=0)).all()
+
+
+def test_same_seed_same_result():
+    a, b = (Simulation(Scene.standard(stepping="fast", seed=3)) for _ in range(2))
+    a.run(0.005)
+    b.run(0.005)
+    assert np.array_equal(a.positions, b.positions)
+
+
+@pytest.mark.parametrize("a_km", [130_000.0, 150_000.0])
+def test_mixed_precision_gravity_error_is_bounded(a_km):
+    """Single-precision pair terms: relative force (and jerk) error below 1e-4, norm-wise over the layer and for
+    each particle against the layer's rms force."""
+    evolved = Simulation(Scene.standard(a_km=a_km))
+    evolved.run(0.002)
+    double, mixed = (Simulation(Scene.standard(a_km=a_km, gravity=Gravity(precision=p))) for p in ("double", "mixed"))
+    for sim in (double, mixed):  # the same state at the same time (the same shear offset)
+        sim.set_state(evolved.positions, evolved.velocities, evolved.spins)
+    for k in (0, 1):  # acceleration, jerk
+        ref, got = double.gravity_field()[k], mixed.gravity_field()[k]
+        rms = np.sqrt(np.mean(np.sum(ref**2, axis=1)))
+        assert np.linalg.norm(got - ref) / np.linalg.norm(ref) < 1e-4
+        assert np.max(np.linalg.norm(got - ref, axis=1)) / rms < 1e-4
+
+
+def test_unknown_stepping_and_precision_are_refused():
+    with pytest.raises(ValueError, match="stepping"):
+        Scene.standard(stepping="quick").validate()
+    with pytest.raises(ValueError, match="gravity.precision"):
+        Scene.standard(gravity=Gravity(precision="half")).validate()
