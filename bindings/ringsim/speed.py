@@ -109,12 +109,13 @@ def speed_study(settings: SpeedSettings | None = None, memory: bool = True) -> d
     for name, scene in scenes().items():
         large = scene.n_particles > 1000
         orbits = settings.timed_orbits_large if large else settings.timed_orbits
-        state = _prepared(scene, warm.get(name, 0.0)) if name in warm else _prepared(scene, 0.002)
+        warm_orbits = warm.get(name, 0.002)  # the unwarmed scenes: a few steps past the initial conditions
+        state = _prepared(scene, warm_orbits)
         samples: dict[str, list[dict[str, float]]] = {mode: [] for mode in MODES}
         for _ in range(settings.repeats):
             for mode, values in MODES.items():
                 samples[mode].append(_timed(scene.with_values(values), state, orbits))
-        row: dict[str, Any] = {"timed_orbits": orbits, "warm_orbits": warm.get(name, 0.002), "modes": {}}
+        row: dict[str, Any] = {"timed_orbits": orbits, "warm_orbits": warm_orbits, "modes": {}}
         for mode, runs in samples.items():
             median = statistics.median(r["s_per_orbit"] for r in runs)
             pairs = zip(samples["paper"], runs, strict=True)  # ratios within one repeat share the machine's state
