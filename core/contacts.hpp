@@ -85,9 +85,9 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
       if (stage == Stage::commit) p.active = p.pending = false;
       continue;
     }
-    const double d = std::sqrt(d2);
+    const double d = std::sqrt(d2), inv_d = 1.0 / d;
     const double xi = reach - d;
-    const Vec3 c(dx / d, dy / d, dz / d);  // from j to i
+    const Vec3 c(dx * inv_d, dy * inv_d, dz * inv_d);  // from j to i
     const Vec3 v(vel(i, 0) - vel(j, 0), dvy, vel(i, 2) - vel(j, 2));
     const double vn = v.dot(c);  // = −ξ̇
     double gamma = p.gamma;
@@ -118,11 +118,12 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
     }
     const double fn_per_mass = omega0_sq * xi - 2.0 * gamma * vn;
     if (fn_per_mass <= 0.0) continue;
-    const double mi = st.mass(i), mj = st.mass(j);
-    const double reduced = mi * mj / (mi + mj);
+    const double mi = st.mass(i), mj = st.mass(j), inv_total = 1.0 / (mi + mj);
+    const double reduced = mi * mj * inv_total;
     const double fn = reduced * fn_per_mass;  // N
-    acc.row(i) += (fn / mi) * c;
-    acc.row(j) -= (fn / mj) * c;
+    // F/m_i = (F/M) m_j/(m_i + m_j): one division per contact instead of three
+    acc.row(i) += (fn_per_mass * mj * inv_total) * c;
+    acc.row(j) -= (fn_per_mass * mi * inv_total) * c;
     if constexpr (Friction::spins) {
       // eq. (17): sliding velocity at the contact point, spins taken relative to the frame. The
       // contact point splits the centre distance d in the ratio of the radii (lever arms
@@ -138,7 +139,7 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
       const double slide = v_t.norm();
       if (slide > 0.0) {
         const double f = friction.force(fn, reduced, slide);
-        const Vec3 ct = v_t / slide;
+        const Vec3 ct = v_t * (1.0 / slide);
         acc.row(i) -= (f / mi) * ct;
         acc.row(j) += (f / mj) * ct;
         // eq. (18): torques of −f c_t at −arm_i c on i and of +f c_t at +arm_j c on j, I = 2/5 m r².

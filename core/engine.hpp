@@ -403,7 +403,7 @@ class Engine final : public Simulation {
       if (!(s < earliest)) continue;
       const Vec3 r = m.r0 + s * m.v0 + (0.5 * s * s) * m.a0;
       const double vn = (m.v0 + s * m.a0).dot(r) / r.norm();
-      if (restitution_.gamma_at_onset(-vn) == 0.0) continue;
+      if (!restitution_.damped_at_onset(-vn)) continue;
       earliest = s;
     }
     return earliest > onset_accept * setup_.dt ? earliest : std::numeric_limits<double>::infinity();

@@ -8,15 +8,15 @@
 namespace ringsim {
 
 // One per instruction set (gravity_isa_*.cpp); only base exists where the others are not compiled.
-std::int64_t gravity_pairs_base(GravityScratch&, std::size_t, const ShearingBox&, double, double, bool, bool);
+std::int64_t gravity_pairs_base(GravityScratch&, const ShearingBox&, double, double, bool, bool);
 #if defined(RINGSIM_GRAVITY_ISA)
-std::int64_t gravity_pairs_avx2(GravityScratch&, std::size_t, const ShearingBox&, double, double, bool, bool);
-std::int64_t gravity_pairs_avx512(GravityScratch&, std::size_t, const ShearingBox&, double, double, bool, bool);
+std::int64_t gravity_pairs_avx2(GravityScratch&, const ShearingBox&, double, double, bool, bool);
+std::int64_t gravity_pairs_avx512(GravityScratch&, const ShearingBox&, double, double, bool, bool);
 #endif
 
 namespace {
 
-using PairSums = std::int64_t (*)(GravityScratch&, std::size_t, const ShearingBox&, double, double, bool, bool);
+using PairSums = std::int64_t (*)(GravityScratch&, const ShearingBox&, double, double, bool, bool);
 
 PairSums pair_sums_for_this_cpu(const char** name) {
 #if defined(RINGSIM_GRAVITY_ISA)
@@ -33,15 +33,40 @@ PairSums pair_sums_for_this_cpu(const char** name) {
   return gravity_pairs_base;
 }
 
-// The state in the pair loop's order, ascending x (see gravity_kernel.hpp).
-template <class Real>
-void load(GravitySoa<Real>& g, const ParticleState& st, std::vector<Eigen::Index>& order) {
+// The rows in strips of x (GravityStrips), each strip by ascending y, or one strip by ascending x. Positions lie
+// in the box (wrapped).
+void arrange(const ParticleState& st, const ShearingBox& box, double r_grav, GravityScratch& g) {
   const auto n = static_cast<std::size_t>(st.size());
-  order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) order[i] = static_cast<Eigen::Index>(i);
-  std::sort(order.begin(), order.end(), [&](Eigen::Index a, Eigen::Index b) {
-    return st.pos(a, 0) < st.pos(b, 0) || (st.pos(a, 0) == st.pos(b, 0) && a < b);
+  auto& strips = g.strips;
+  // Strips narrower than L − 2 R_grav, so that no strip within R_grav of a particle holds partners that are
+  // within R_grav only through the x image (those are found in the image strips).
+  const bool one_strip = box.L < GravityStrips::min_side_over_r_grav * r_grav;
+  const auto count = one_strip ? std::size_t{1}
+                               : static_cast<std::size_t>(
+                                     std::max(std::floor(box.L / (r_grav / GravityStrips::per_r_grav)),
+                                              std::ceil(box.L / (box.L - 2.0 * r_grav)) + 1.0));
+  strips.width = box.L / static_cast<double>(count);
+  g.strip_of.resize(n);
+  strips.start.assign(count + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double k = std::floor((st.pos(static_cast<Eigen::Index>(i), 0) + box.half) / strips.width);
+    g.strip_of[i] = static_cast<int>(std::clamp(k, 0.0, static_cast<double>(count - 1)));
+    ++strips.start[static_cast<std::size_t>(g.strip_of[i]) + 1];
+  }
+  for (std::size_t k = 0; k < count; ++k) strips.start[k + 1] += strips.start[k];
+  g.order.resize(n);
+  for (std::size_t i = 0; i < n; ++i) g.order[i] = static_cast<Eigen::Index>(i);
+  std::sort(g.order.begin(), g.order.end(), [&](Eigen::Index a, Eigen::Index b) {
+    const int sa = g.strip_of[static_cast<std::size_t>(a)], sb = g.strip_of[static_cast<std::size_t>(b)];
+    if (sa != sb) return sa < sb;
+    const int axis = one_strip ? 0 : 1;
+    return st.pos(a, axis) < st.pos(b, axis) || (st.pos(a, axis) == st.pos(b, axis) && a < b);
   });
+}
+
+template <class Real>
+void load(GravitySoa<Real>& g, const ParticleState& st, const std::vector<Eigen::Index>& order) {
+  const auto n = static_cast<std::size_t>(st.size());
   for (auto* v : {&g.x, &g.y, &g.z, &g.vx, &g.vy, &g.vz, &g.m, &g.r}) v->resize(n);
   for (auto* v : {&g.ax, &g.ay, &g.az, &g.jx, &g.jy, &g.jz}) v->assign(n, Real(0));
   for (std::size_t i = 0; i < n; ++i) {
@@ -78,14 +103,14 @@ const char* gravity_instruction_set() {
 
 std::int64_t direct_gravity(const ParticleState& st, const ShearingBox& box, double t, double r_grav, bool with_jerk,
                             bool mixed, GravityScratch& g, Vec3Array& acc, Vec3Array& jerk) {
-  const auto n = static_cast<std::size_t>(st.size());
   const char* isa = nullptr;
   const PairSums pair_sums = pair_sums_for_this_cpu(&isa);
+  arrange(st, box, r_grav, g);
   if (mixed)
     load(g.single, st, g.order);
   else
     load(g.full, st, g.order);
-  const std::int64_t examined = pair_sums(g, n, box, box.offset(t), r_grav, with_jerk, mixed);
+  const std::int64_t examined = pair_sums(g, box, box.offset(t), r_grav, with_jerk, mixed);
   if (mixed)
     store(g.single, g.order, with_jerk, acc, jerk);
   else

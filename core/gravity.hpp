@@ -22,10 +22,27 @@ struct GravitySoa {  // structure-of-arrays copy of the state for the pair loop
   std::vector<Real> x, y, z, vx, vy, vz, m, r, ax, ay, az, jx, jy, jz;
 };
 
+// The pair loop's order (gravity_kernel.hpp). Where R_grav's circle is a small part of the box, strips in x of a
+// fraction of R_grav, each sorted by y, so that the partners of a particle within R_grav lie in a few runs of
+// rows inside its circle's chords: the pairs examined grow as N R_grav², not N² R_grav / L. Where the circle
+// spans most of the box, one strip sorted by x (pairs within R_grav in x; fewer, longer runs).
+struct GravityStrips {
+  // Measured (AVX2, double): strips examine 0.54 of the sorted-x pairs and take 0.6 of the time at L = 3.6 R_grav
+  // (N = 5000), but 1.1 of the pairs and 1.2 of the time at L = 2.6 R_grav (N = 500).
+  static constexpr double min_side_over_r_grav = 3.0;
+  static constexpr int per_r_grav = 3;  // strips across R_grav: narrower ones fit the circle closer, at more runs
+  double width = 0.0;                   // m, L / count
+  std::vector<std::size_t> start;       // first row of each strip, and the row count last
+  std::size_t count() const { return start.size() - 1; }
+};
+
 struct GravityScratch {
   GravitySoa<double> full;          // double precision
   GravitySoa<float> single;         // mixed precision
-  std::vector<Eigen::Index> order;  // particle of each row (ascending x)
+  std::vector<Eigen::Index> order;  // particle of each row (by strip, then ascending y; one strip: ascending x)
+  std::vector<int> strip_of;        // strip of each particle
+  GravityStrips strips;
+  std::vector<std::size_t> runs;    // the pair loop's runs of rows for one particle, as (begin, end) pairs
 };
 
 // Accelerations (m s^-2) and their time derivatives (m s^-3) at time t; jerk untouched when

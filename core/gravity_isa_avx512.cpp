@@ -3,9 +3,9 @@
 
 namespace ringsim {
 
-std::int64_t gravity_pairs_avx512(GravityScratch& g, std::size_t n, const ShearingBox& box, double s, double r_grav,
-                                bool with_jerk, bool mixed) {
-  return gravity_kernel::pair_sums(g, n, box, s, r_grav, with_jerk, mixed);
+std::int64_t gravity_pairs_avx512(GravityScratch& g, const ShearingBox& box, double s, double r_grav, bool with_jerk,
+                                  bool mixed) {
+  return gravity_kernel::pair_sums(g, box, s, r_grav, with_jerk, mixed);
 }
 
 }  // namespace ringsim

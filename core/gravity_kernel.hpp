@@ -2,8 +2,8 @@
 // The gravity pair loop, included by one translation unit per instruction set (gravity_isa_*.cpp) so that a
 // portable build still runs AVX2/AVX-512 code where the CPU has it (gravity.cpp picks at run time).
 //
-// Pairs are summed once (i < j) in an inner loop free of branches and of writes to i, so it vectorises
-// (#pragma omp simd). The sum over j runs in vector lanes, so the last bits of a result depend on the
+// Each pair is summed once, over runs of rows (gravity.hpp's strips), in an inner loop free of branches and of
+// writes to i, so it vectorises (#pragma omp simd). The sum over j runs in vector lanes, so the last bits of a result depend on the
 // instruction set picked (the same on one machine, run after run).
 //
 // Real = double, or float for the mixed precision: positions relative to the box centre (|x| ≤ L/2, so
@@ -25,74 +25,106 @@
 namespace ringsim::gravity_kernel {
 namespace {
 
-// Particles come sorted by x (gravity.cpp), so the partners j > i within R_grav in x form two runs: those
-// just to the right of i, and, through the sheared image, those near the right edge when i is near the left
-// one (R_grav < L/2 keeps the runs apart). Pairs outside both runs are farther than R_grav and are skipped;
-// returns the number of pairs examined.
+// Rows between two runs that are evaluated rather than starting a new run: a run's start and end cost the vector
+// loop's reductions and remainder, a row outside R_grav only its masked lanes.
+constexpr std::size_t merge_gap = 16;
+// Consecutive rows of a strip that share one set of runs (the windows are found once per block).
+constexpr std::size_t block_rows = 8;
+
+// The runs of rows of one strip, [begin, end), within a y window [centre − half_width, centre + half_width]
+// (periodic in y), appended to `runs` as (begin, end) pairs in ascending order, merged across gaps of up to
+// merge_gap rows: every row in a gap is farther than R_grav from the block, so the mask ignores it.
+template <class Real>
+void add_window(const Real* y, std::size_t begin, std::size_t end, double centre, double half_width,
+                const ShearingBox& box, std::vector<std::size_t>& runs) {
+  auto run = [&](double lo, double hi) {
+    const Real* first = std::lower_bound(y + begin, y + end, lo, [](Real v, double bound) { return v < bound; });
+    const Real* last = std::upper_bound(first, y + end, hi, [](double bound, Real v) { return bound < v; });
+    if (first == last) return;
+    const auto b = static_cast<std::size_t>(first - y), e = static_cast<std::size_t>(last - y);
+    if (!runs.empty() && b <= runs.back() + merge_gap) {
+      runs.back() = e;
+    } else {
+      runs.push_back(b);
+      runs.push_back(e);
+    }
+  };
+  if (2.0 * half_width >= box.L) return run(-box.L, box.L);
+  centre -= box.L * std::floor((centre + box.half) / box.L);
+  const double lo = centre - half_width, hi = centre + half_width;
+  if (lo < -box.half) {
+    run(-box.L, hi);
+    run(lo + box.L, box.L);
+  } else if (hi >= box.half) {
+    run(-box.L, hi - box.L);
+    run(lo, box.L);
+  } else {
+    run(lo, hi);
+  }
+}
+
+// Sums row i against the rows of runs (begin, end pairs, ascending) above i: each pair once, from its lower row.
 template <bool WithJerk, class Real>
-std::int64_t pair_sum(GravitySoa<Real>& g, std::size_t n, const ShearingBox& box, double s, double r_grav) {
-  const Real L = static_cast<Real>(box.L), half = static_cast<Real>(box.half),
-             shear = static_cast<Real>(box.shear_velocity), sh = static_cast<Real>(s);
-  const Real rg2 = static_cast<Real>(r_grav * r_grav), G = static_cast<Real>(units::G);
-  const Real* x = g.x.data();
-  const Real* y = g.y.data();
-  const Real* z = g.z.data();
-  const Real* vx = g.vx.data();
-  const Real* vy = g.vy.data();
-  const Real* vz = g.vz.data();
-  const Real* m = g.m.data();
-  const Real* r = g.r.data();
-  Real* ax = g.ax.data();
-  Real* ay = g.ay.data();
-  Real* az = g.az.data();
-  Real* jx = g.jx.data();
-  Real* jy = g.jy.data();
-  Real* jz = g.jz.data();
-  const Real reach_x = static_cast<Real>(r_grav);
-  std::int64_t examined = 0;
-  std::size_t near_end = 0, image_start = 0;  // first j with x_j > x_i + R_grav, first with x_j ≥ x_i + L − R_grav
-  for (std::size_t i = 0; i < n; ++i) {
+struct RowSum {
+  const Real L, half, shear, sh, rg2, G;
+  const Real *x, *y, *z, *vx, *vy, *vz, *m, *r;
+  Real *ax, *ay, *az, *jx, *jy, *jz;
+
+  RowSum(GravitySoa<Real>& g, const ShearingBox& box, double s, double r_grav)
+      : L(static_cast<Real>(box.L)), half(static_cast<Real>(box.half)),
+        shear(static_cast<Real>(box.shear_velocity)), sh(static_cast<Real>(s)),
+        rg2(static_cast<Real>(r_grav * r_grav)), G(static_cast<Real>(units::G)),
+        x(g.x.data()), y(g.y.data()), z(g.z.data()), vx(g.vx.data()), vy(g.vy.data()), vz(g.vz.data()),
+        m(g.m.data()), r(g.r.data()), ax(g.ax.data()), ay(g.ay.data()), az(g.az.data()), jx(g.jx.data()),
+        jy(g.jy.data()), jz(g.jz.data()) {}
+
+  // Returns the number of pairs examined.
+  std::int64_t operator()(std::size_t i, const std::size_t* runs, std::size_t run_count) const {
+    // Locals, not members, in the loop: a store through ax[j] could otherwise alias *this.
+    const Real L = this->L, half = this->half, shear = this->shear, sh = this->sh, rg2 = this->rg2, G = this->G;
+    const Real *x = this->x, *y = this->y, *z = this->z, *vx = this->vx, *vy = this->vy, *vz = this->vz;
+    const Real *m = this->m, *r = this->r;
+    Real *ax = this->ax, *ay = this->ay, *az = this->az, *jx = this->jx, *jy = this->jy, *jz = this->jz;
     const Real xi = x[i], yi = y[i], zi = z[i], vxi = vx[i], vyi = vy[i], vzi = vz[i], mi = m[i], ri = r[i];
     Real sax = 0, say = 0, saz = 0, sjx = 0, sjy = 0, sjz = 0;
-    near_end = std::max(near_end, i + 1);
-    while (near_end < n && x[near_end] - xi <= reach_x) ++near_end;
-    while (image_start < n && x[image_start] - xi < L - reach_x) ++image_start;
-    const std::size_t runs[2][2] = {{i + 1, near_end}, {std::max(near_end, image_start), n}};
-    for (const auto& run : runs) {
-    examined += static_cast<std::int64_t>(run[1] - run[0]);
+    std::int64_t examined = 0;
+    for (std::size_t k = 0; k < run_count; ++k) {
+      const std::size_t run_begin = std::max(runs[2 * k], i + 1), run_end = runs[2 * k + 1];
+      if (run_begin >= run_end) continue;
+      examined += static_cast<std::int64_t>(run_end - run_begin);
 #pragma omp simd reduction(+ : sax, say, saz, sjx, sjy, sjz)
-    for (std::size_t j = run[0]; j < run[1]; ++j) {
-      Real dx = xi - x[j], dy = yi - y[j], dvy = vyi - vy[j];
-      const Real dz = zi - z[j], dvx = vxi - vx[j], dvz = vzi - vz[j];
-      ShearingBox::nearest(L, half, sh, shear, dx, dy, dvy);
-      const Real r2 = dx * dx + dy * dy + dz * dz;
-      const Real reach = ri + r[j];
-      const bool inside = r2 < reach * reach;
-      // Inside the sphere the force goes as R/reach³: the distance is taken as max(r, reach), so one square
-      // root and one division serve both cases (and the jerk's 1/r²).
-      const Real inv = Real(1) / std::max(std::sqrt(r2), reach);
-      const Real inv_r3 = inv * inv * inv;
-      const Real w = r2 < rg2 ? G * inv_r3 : Real(0);
-      // a_i = −G m_j R_ij/r³, a_j = +G m_i R_ij/r³ (R_ij = R_i − R_j)
-      const Real wi = -w * m[j], wj = w * mi;
-      sax += wi * dx;
-      say += wi * dy;
-      saz += wi * dz;
-      ax[j] += wj * dx;
-      ay[j] += wj * dy;
-      az[j] += wj * dz;
-      if constexpr (WithJerk) {
-        // eq. (A.5): d/dt (R/r³) = (V − 3 (R·V) R / r²)/r³; inside the sphere the force is linear in R.
-        const Real radial = inside ? Real(0) : Real(3) * (dx * dvx + dy * dvy + dz * dvz) * (inv * inv);
-        const Real ex = dvx - radial * dx, ey = dvy - radial * dy, ez = dvz - radial * dz;
-        sjx += wi * ex;
-        sjy += wi * ey;
-        sjz += wi * ez;
-        jx[j] += wj * ex;
-        jy[j] += wj * ey;
-        jz[j] += wj * ez;
+      for (std::size_t j = run_begin; j < run_end; ++j) {
+        Real dx = xi - x[j], dy = yi - y[j], dvy = vyi - vy[j];
+        const Real dz = zi - z[j], dvx = vxi - vx[j], dvz = vzi - vz[j];
+        ShearingBox::nearest(L, half, sh, shear, dx, dy, dvy);
+        const Real r2 = dx * dx + dy * dy + dz * dz;
+        const Real reach = ri + r[j];
+        const bool inside = r2 < reach * reach;
+        // Inside the sphere the force goes as R/reach³: the distance is taken as max(r, reach), so one square
+        // root and one division serve both cases (and the jerk's 1/r²).
+        const Real inv = Real(1) / std::max(std::sqrt(r2), reach);
+        const Real inv_r3 = inv * inv * inv;
+        const Real w = r2 < rg2 ? G * inv_r3 : Real(0);
+        // a_i = −G m_j R_ij/r³, a_j = +G m_i R_ij/r³ (R_ij = R_i − R_j)
+        const Real wi = -w * m[j], wj = w * mi;
+        sax += wi * dx;
+        say += wi * dy;
+        saz += wi * dz;
+        ax[j] += wj * dx;
+        ay[j] += wj * dy;
+        az[j] += wj * dz;
+        if constexpr (WithJerk) {
+          // eq. (A.5): d/dt (R/r³) = (V − 3 (R·V) R / r²)/r³; inside the sphere the force is linear in R.
+          const Real radial = inside ? Real(0) : Real(3) * (dx * dvx + dy * dvy + dz * dvz) * (inv * inv);
+          const Real ex = dvx - radial * dx, ey = dvy - radial * dy, ez = dvz - radial * dz;
+          sjx += wi * ex;
+          sjy += wi * ey;
+          sjz += wi * ez;
+          jx[j] += wj * ex;
+          jy[j] += wj * ey;
+          jz[j] += wj * ez;
+        }
       }
-    }
     }
     ax[i] += sax;
     ay[i] += say;
@@ -102,15 +134,83 @@ std::int64_t pair_sum(GravitySoa<Real>& g, std::size_t n, const ShearingBox& box
       jy[i] += sjy;
       jz[i] += sjz;
     }
+    return examined;
+  }
+};
+
+// One strip (rows by ascending x): the partners of i within R_grav in x form two runs, those just to the right
+// of i and, through the sheared image, those near the right edge when i is near the left one (R_grav < L/2
+// keeps the runs apart).
+template <bool WithJerk, class Real>
+std::int64_t sorted_x_pairs(const RowSum<WithJerk, Real>& sum, std::size_t n, double r_grav) {
+  const Real* x = sum.x;
+  const Real reach_x = static_cast<Real>(r_grav);
+  std::int64_t examined = 0;
+  std::size_t near_end = 0, image_start = 0;  // first j with x_j > x_i + R_grav, first with x_j ≥ x_i + L − R_grav
+  for (std::size_t i = 0; i < n; ++i) {
+    near_end = std::max(near_end, i + 1);
+    while (near_end < n && x[near_end] - x[i] <= reach_x) ++near_end;
+    while (image_start < n && x[image_start] - x[i] < sum.L - reach_x) ++image_start;
+    const std::size_t runs[4] = {i + 1, near_end, std::max(near_end, image_start), n};
+    examined += sum(i, runs, 2);
   }
   return examined;
 }
 
-std::int64_t pair_sums(GravityScratch& g, std::size_t n, const ShearingBox& box, double s, double r_grav,
-                       bool with_jerk, bool mixed) {
+// Strips of x, each by ascending y. For a block of rows of strip a (x from x0 to x1, y from y0 to y1), the
+// partners within R_grav lie, in each strip b ≥ a within R_grav of x1, inside the y window of that distance's
+// chord widened by the block's y extent; seen through the sheared x image, the strips at the right edge hold
+// those of strips near the left edge (at y − s; narrow strips keep the two sets apart, see gravity.cpp). The
+// runs are a superset of the pairs within R_grav (the mask decides).
+template <bool WithJerk, class Real>
+std::int64_t strip_pairs(const RowSum<WithJerk, Real>& sum, const GravityStrips& strips, std::vector<std::size_t>& runs,
+                         const ShearingBox& box, double s, double r_grav) {
+  const Real* x = sum.x;
+  const Real* y = sum.y;
+  const std::size_t count = strips.count();
+  const std::size_t* start = strips.start.data();
+  const double margin = 1e-9 * box.L;  // m: rounding of strip edges and of the Real copies stays inside the runs
+  auto chord = [&](double distance) { return std::sqrt(std::max(0.0, r_grav * r_grav - distance * distance)); };
+  auto edge = [&](std::size_t k) { return -box.half + static_cast<double>(k) * strips.width; };  // strip k's left
+  std::int64_t examined = 0;
+  for (std::size_t a = 0; a < count; ++a)
+    for (std::size_t block = start[a]; block < start[a + 1]; block += block_rows) {
+      const std::size_t block_end = std::min(block + block_rows, start[a + 1]);
+      const double y0 = y[block], y1 = y[block_end - 1];
+      double x0 = x[block], x1 = x[block];
+      for (std::size_t i = block; i < block_end; ++i) {
+        x0 = std::min<double>(x0, x[i]);
+        x1 = std::max<double>(x1, x[i]);
+      }
+      const double centre = 0.5 * (y0 + y1), widening = 0.5 * (y1 - y0) + margin;
+      runs.clear();
+      std::size_t b = a;
+      for (; b < count; ++b) {
+        const double distance = b == a ? 0.0 : std::max(0.0, edge(b) - x1 - margin);
+        if (distance > r_grav) break;
+        add_window(y, b == a ? block : start[b], start[b + 1], centre, chord(distance) + widening, box, runs);
+      }
+      auto image_distance = [&](std::size_t c) { return std::max(0.0, x0 + box.L - edge(c + 1) - margin); };
+      std::size_t first_image = count;
+      while (first_image > b && image_distance(first_image - 1) <= r_grav) --first_image;
+      for (std::size_t c = first_image; c < count; ++c)
+        add_window(y, start[c], start[c + 1], centre - s, chord(image_distance(c)) + widening, box, runs);
+      for (std::size_t i = block; i < block_end; ++i) examined += sum(i, runs.data(), runs.size() / 2);
+    }
+  return examined;
+}
+
+template <bool WithJerk, class Real>
+std::int64_t pair_sum(GravitySoa<Real>& g, GravityScratch& scratch, const ShearingBox& box, double s, double r_grav) {
+  const RowSum<WithJerk, Real> sum(g, box, s, r_grav);
+  if (scratch.strips.count() == 1) return sorted_x_pairs(sum, g.x.size(), r_grav);
+  return strip_pairs(sum, scratch.strips, scratch.runs, box, s, r_grav);
+}
+
+std::int64_t pair_sums(GravityScratch& g, const ShearingBox& box, double s, double r_grav, bool with_jerk, bool mixed) {
   if (mixed)
-    return with_jerk ? pair_sum<true>(g.single, n, box, s, r_grav) : pair_sum<false>(g.single, n, box, s, r_grav);
-  return with_jerk ? pair_sum<true>(g.full, n, box, s, r_grav) : pair_sum<false>(g.full, n, box, s, r_grav);
+    return with_jerk ? pair_sum<true>(g.single, g, box, s, r_grav) : pair_sum<false>(g.single, g, box, s, r_grav);
+  return with_jerk ? pair_sum<true>(g.full, g, box, s, r_grav) : pair_sum<false>(g.full, g, box, s, r_grav);
 }
 
 }  // namespace

@@ -34,16 +34,20 @@ struct BridgesLaw {
   }
 };
 
-// Restitution policies: the damping rate γ (s^-1) for a contact that starts at normal speed v_n.
+// Restitution policies: the damping rate γ (s^-1) for a contact that starts at normal speed v_n, and whether it
+// is nonzero.
 struct ConstantRestitution {
   double gamma;  // s^-1
   double gamma_at_onset(double /*v_n*/) const { return gamma; }
+  bool damped_at_onset(double /*v_n*/) const { return gamma > 0.0; }
 };
 
 struct BridgesRestitution {
   BridgesLaw law;
   double omega0;  // s^-1
   double gamma_at_onset(double v_n) const { return omega0 * damping_for_restitution(law.eps(v_n)); }
+  // gamma_at_onset(v_n) > 0, without its root search
+  bool damped_at_onset(double v_n) const { return law.eps(v_n) < 1.0; }
 };
 
 }  // namespace ringsim

@@ -105,11 +105,15 @@ def scene_for(case: str, **gravity_overrides) -> Scene:
 
 
 @functools.cache
-def random_state(case: str):
+def random_state(case: str, side_over_r_grav: float | None = None):
     """(sim, pos, vel): a simulation advanced to a time with |s(t)| ~ 0.35 L, its state then replaced by a
     random one: uniform in x, y over the box (so that many pairs interact through the shifted x images),
-    Gaussian in z, velocities random about the shear flow, and particles 0 and 1 overlapping."""
-    sim = Simulation(scene_for(case))
+    Gaussian in z, velocities random about the shear flow, and particles 0 and 1 overlapping. R_grav: the
+    middle of eq. (11)'s window, or L / side_over_r_grav."""
+    scene = scene_for(case)
+    if side_over_r_grav is not None:
+        scene = scene_for(case, r_grav=scene.derived["L"] / side_over_r_grav)
+    sim = Simulation(scene)
     sim.advance(STEPS_BEFORE)
     d = sim.derived
     L, omega = d["L"], d["Omega"]
@@ -168,6 +172,24 @@ def test_force_and_jerk_match_numpy_reference(case):
     # the probe's gravity term is the same field
     probe, _ = sim.probe_acceleration(frame=False, gravity=True, contacts=False)
     np.testing.assert_allclose(probe, acc, rtol=0, atol=1e-14 * np.abs(acc).max())
+
+
+@pytest.mark.parametrize("side_over_r_grav", [2.05, 2.9, 3.1, 4.0, 4.95])
+def test_both_pair_orders_match_numpy_reference(side_over_r_grav):
+    """The pair loop's two orders (core/gravity.hpp: one strip by x where L < 3 R_grav, narrow strips by y
+    elsewhere, whose runs follow R_grav's circle through the sheared x images) give the direct summation's
+    force and jerk, from R_grav = L / 2.05 to the bottom of eq. (11)'s window (power-law sizes, N = 300)."""
+    sim, pos, vel = random_state("power_law", side_over_r_grav)
+    d = sim.derived
+    L, omega, t, r_grav = d["L"], d["Omega"], sim.time, sim.scene.gravity.r_grav
+    assert abs(shear_offset(t, omega, L)) > 0.25 * L
+    acc, jerk = sim.gravity_field()
+    ref_acc, ref_jerk, info = reference_gravity(pos, vel, sim.radii, sim.masses, L, omega, t, r_grav)
+    assert info["crossing"].sum() > 200  # pairs through an x image
+    # rounding as in test_force_and_jerk_match_numpy_reference; the weakest single pair term here (two 0.5 m
+    # particles at R_grav) is ~1e-3 of the rms force, so one pair missed or counted twice fails by far
+    assert rel_error(acc, ref_acc) <= 1e-12
+    assert rel_error(jerk, ref_jerk) <= 1e-12
 
 
 # ----------------------------------------------------------------------------------------------------

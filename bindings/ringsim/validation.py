@@ -6,14 +6,20 @@ over the seeds (the runs of one seed diverge chaotically after a few impacts, so
 the same statistics). Fast mode passes where no observable's p-value is below `alpha`. For accreting distances the
 number of seeds that accrete is compared.
 
-Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings).
+Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings). With
+``--work-dir`` every run's summary is kept there as it finishes, named by a hash of its scene and settings: a second
+call reuses them, so an interrupted validation resumes, and calls over disjoint distances (one per core) followed
+by one over all of them give the whole table.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import hashlib
 import json
 import math
+import os
 import sys
 import tempfile
 import time
@@ -31,6 +37,20 @@ from .scene import Scene
 
 OBSERVABLES = ("c_total", "c_r", "c_local", "toomre_q", "impact_rate", "mean_H_q")
 MODES = ("paper", "fast")
+
+
+def _kept_summaries(scene: Scene, settings: RunSettings, work_dir: Path) -> dict[str, Any]:
+    """_summaries, kept in work_dir under a name that only the same scene and settings give."""
+    key = json.dumps({"scene": scene.as_dict(), "settings": dataclasses.asdict(settings)}, sort_keys=True)
+    digest = hashlib.sha256(key.encode()).hexdigest()[:16]
+    path = work_dir / f"{scene.stepping}-{scene.a_km:g}-seed{scene.seed}-{digest}.json"
+    if path.exists():
+        return json.loads(path.read_text(encoding="utf-8"))
+    summary = _summaries(scene, settings, work_dir)
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    tmp.write_text(json.dumps(summary), encoding="utf-8")
+    os.replace(tmp, path)
+    return summary
 
 
 def _summaries(scene: Scene, settings: RunSettings, workdir: Path) -> dict[str, Any]:
@@ -68,8 +88,10 @@ def compare(
     settings: RunSettings,
     alpha: float = 0.01,
     accretion_distances: Sequence[float] = (),
+    work_dir: Path | None = None,
 ) -> dict[str, Any]:
-    """Both modes at every distance and seed; statistics per observable, accretion counts, costs, verdict."""
+    """Both modes at every distance and seed; statistics per observable, accretion counts, costs, verdict.
+    work_dir: where run summaries are kept and reused (see the module's doc); None: a temporary directory."""
     if not seeds or len(seeds) < 2:
         raise ValueError(f"seeds {list(seeds)!r} are not allowed: need at least 2 for a standard error")
     if not 0 < alpha < 1:
@@ -79,13 +101,15 @@ def compare(
         base.with_values({"a_km": a_km}).validate()
     runs: dict[str, dict[str, list[dict[str, Any]]]] = {}
     with tempfile.TemporaryDirectory(prefix="ringsim-validate-") as tmp:
+        kept = Path(tmp) if work_dir is None else work_dir
+        kept.mkdir(parents=True, exist_ok=True)
         for a_km in (*distances, *accretion_distances):
             key = f"{a_km:g}"
             runs[key] = {mode: [] for mode in MODES}
             for seed in seeds:
                 for mode in MODES:
                     scene = base.with_values({"a_km": a_km, "seed": seed, "stepping": mode})
-                    runs[key][mode].append(_summaries(scene, settings, Path(tmp)))
+                    runs[key][mode].append(_kept_summaries(scene, settings, kept))
                     print(f"validate: a = {key} km seed {seed} {mode} done", file=sys.stderr, flush=True)
     verdict = True
     table: dict[str, Any] = {}
@@ -163,13 +187,26 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--discard", type=float, default=5.0, help="orbits discarded (default %(default)s)")
     parser.add_argument("--alpha", type=float, default=0.01, help="significance level (default %(default)s)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scene override")
+    parser.add_argument(
+        "--max-overlap",
+        type=float,
+        default=RunSettings.max_overlap,
+        help="run stop, / (r_i + r_j) (default %(default)s)",
+    )
     parser.add_argument("--json", type=Path, help="write the result here")
+    parser.add_argument("--work-dir", type=Path, help="keep and reuse each run's summary here (resumable)")
     args = parser.parse_args(argv)
     from .cli import overrides
 
     try:
         base = Scene.standard().with_values(overrides(args.set))
-        settings = RunSettings(orbits=args.orbits, discard=args.discard, snapshot_every=args.orbits, checkpoint_every=0)
+        settings = RunSettings(
+            orbits=args.orbits,
+            discard=args.discard,
+            snapshot_every=args.orbits,
+            checkpoint_every=0,
+            max_overlap=args.max_overlap,
+        )
         result = compare(
             base,
             _numbers(args.distances),
@@ -177,6 +214,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             settings,
             alpha=args.alpha,
             accretion_distances=_numbers(args.accretion_distances),
+            work_dir=args.work_dir,
         )
     except ValueError as err:
         print(f"ringsim validate-fast: {err}", file=sys.stderr)
