@@ -27,8 +27,8 @@ struct GravitySoa {  // structure-of-arrays copy of the state for the pair loop
 // rows inside its circle's chords: the pairs examined grow as N R_grav², not N² R_grav / L. Where the circle
 // spans most of the box, one strip sorted by x (pairs within R_grav in x; fewer, longer runs).
 struct GravityStrips {
-  // Measured (AVX2, double): strips examine 0.54 of the sorted-x pairs and take 0.6 of the time at L = 3.6 R_grav
-  // (N = 5000), but 1.1 of the pairs and 1.2 of the time at L = 2.6 R_grav (N = 500).
+  // Measured (AVX2, double, a uniform layer): strips examine 0.63 of the sorted-x pairs in 0.69 of the instructions
+  // at L = 3.6 R_grav (N = 5000), but 1.10 of the pairs in 1.17 of the instructions at L = 2.6 R_grav (N = 500).
   static constexpr double min_side_over_r_grav = 3.0;
   static constexpr int per_r_grav = 3;  // strips across R_grav: narrower ones fit the circle closer, at more runs
   double width = 0.0;                   // m, L / count
@@ -42,7 +42,7 @@ struct GravityScratch {
   std::vector<Eigen::Index> order;  // particle of each row (by strip, then ascending y; one strip: ascending x)
   std::vector<int> strip_of;        // strip of each particle
   GravityStrips strips;
-  std::vector<std::size_t> runs;    // the pair loop's runs of rows for one particle, as (begin, end) pairs
+  std::vector<std::size_t> runs;    // the pair loop's runs of rows for one block of rows, as (begin, end) pairs
 };
 
 // Accelerations (m s^-2) and their time derivatives (m s^-3) at time t; jerk untouched when

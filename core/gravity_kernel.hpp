@@ -3,8 +3,8 @@
 // portable build still runs AVX2/AVX-512 code where the CPU has it (gravity.cpp picks at run time).
 //
 // Each pair is summed once, over runs of rows (gravity.hpp's strips), in an inner loop free of branches and of
-// writes to i, so it vectorises (#pragma omp simd). The sum over j runs in vector lanes, so the last bits of a result depend on the
-// instruction set picked (the same on one machine, run after run).
+// writes to i, so it vectorises (#pragma omp simd). The sum over j runs in vector lanes, so the last bits of a
+// result depend on the instruction set picked (the same on one machine, run after run).
 //
 // Real = double, or float for the mixed precision: positions relative to the box centre (|x| ≤ L/2, so
 // a separation of 2 m carries ~1e-6 relative rounding at L = 250 m) and the pair terms in single precision,

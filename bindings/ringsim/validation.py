@@ -4,12 +4,15 @@ For every distance and seed both modes run the same scene for the same orbits; t
 start of c_total, c_r, c_local, Q, impacts per orbit and ⟨H_q⟩ are compared between the modes with Welch's t-test
 over the seeds (the runs of one seed diverge chaotically after a few impacts, so they are independent samples of
 the same statistics). Fast mode passes where no observable's p-value is below `alpha`. For accreting distances the
-number of seeds that accrete is compared.
+numbers of seeds that accrete are compared by Fisher's exact test (with a few seeds, equal physics need not give
+equal counts). Onsets deeper than two steps of their approach (the `deep_onsets` counter: a contact the gap test
+would have missed) must not be more frequent in fast mode than in paper mode, where the forces of a pair's other
+contacts in an aggregate with soft springs can make one now and then.
 
 Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings). With
 ``--work-dir`` every run's summary is kept there as it finishes, named by a hash of its scene and settings: a second
-call reuses them, so an interrupted validation resumes, and calls over disjoint distances (one per core) followed
-by one over all of them give the whole table.
+call with the same build reuses them, so an interrupted validation resumes, and calls over disjoint distances (one
+per core) followed by one over all of them give the whole table.
 """
 
 from __future__ import annotations
@@ -40,8 +43,10 @@ MODES = ("paper", "fast")
 
 
 def _kept_summaries(scene: Scene, settings: RunSettings, work_dir: Path) -> dict[str, Any]:
-    """_summaries, kept in work_dir under a name that only the same scene and settings give."""
-    key = json.dumps({"scene": scene.as_dict(), "settings": dataclasses.asdict(settings)}, sort_keys=True)
+    """_summaries, kept in work_dir under a name that only the same scene, settings and build give."""
+    key = json.dumps(
+        {"scene": scene.as_dict(), "settings": dataclasses.asdict(settings), "software": software()}, sort_keys=True
+    )
     digest = hashlib.sha256(key.encode()).hexdigest()[:16]
     path = work_dir / f"{scene.stepping}-{scene.a_km:g}-seed{scene.seed}-{digest}.json"
     if path.exists():
@@ -79,6 +84,22 @@ def welch(paper: Sequence[float], fast: Sequence[float]) -> dict[str, float]:
         return {"difference": diff, "standard_error": 0.0, "p_value": 1.0 if diff == 0.0 else 0.0}
     p = float(stats.ttest_ind(a, b, equal_var=False).pvalue)
     return {"difference": diff, "standard_error": se, "p_value": p}
+
+
+def fisher(paper_accreting: int, fast_accreting: int, seeds: int) -> float:
+    """Fisher's exact two-sided p-value that both modes accrete with the same probability, from the counts of
+    accreting seeds out of `seeds` each (equal counts give 1)."""
+    table = [[paper_accreting, seeds - paper_accreting], [fast_accreting, seeds - fast_accreting]]
+    return float(stats.fisher_exact(table).pvalue)
+
+
+def more_often(fast_count: float, paper_count: float) -> float:
+    """One-sided p-value that fast mode has deep onsets more often than paper mode over the same runs: given their
+    total, fast mode's count is binomial with p = 1/2 under equal rates (none in either gives 1)."""
+    total = int(fast_count + paper_count)
+    if total == 0:
+        return 1.0
+    return float(stats.binomtest(int(fast_count), total, 0.5, alternative="greater").pvalue)
 
 
 def compare(
@@ -131,9 +152,13 @@ def compare(
             row["equal"] = all(o["p_value"] >= alpha for o in row["observables"].values())
             verdict &= row["equal"]
         else:
-            row["equal"] = row["accreting_seeds"]["paper"] == row["accreting_seeds"]["fast"]
+            row["accretion_p_value"] = fisher(
+                row["accreting_seeds"]["paper"], row["accreting_seeds"]["fast"], len(seeds)
+            )
+            row["equal"] = row["accretion_p_value"] >= alpha
             verdict &= row["equal"]
-        verdict &= row["deep_onsets"]["fast"] == 0
+        row["deep_onset_p_value"] = more_often(row["deep_onsets"]["fast"], row["deep_onsets"]["paper"])
+        verdict &= row["deep_onset_p_value"] >= alpha
         table[key] = row
     return {
         "cpu": cpu_model(),
@@ -162,10 +187,13 @@ def format_table(result: dict[str, Any]) -> str:
                 f"{key:>7s} {name:12s} {o['paper_mean']:11.4g} {o['fast_mean']:11.4g} {ratio:8.2f} {o['p_value']:6.3f}"
             )
         acc, cost = row["accreting_seeds"], row["seconds_per_run"]
+        fisher_p = f" (Fisher p {row['accretion_p_value']:.2f})" if "accretion_p_value" in row else ""
         lines.append(
-            f"{key:>7s} accreting seeds paper {acc['paper']}, fast {acc['fast']}; s/run paper {cost['paper']:.1f}, "
+            f"{key:>7s} accreting seeds paper {acc['paper']}, fast {acc['fast']}{fisher_p}; "
+            f"s/run paper {cost['paper']:.1f}, "
             f"fast {cost['fast']:.1f} ({cost['paper'] / cost['fast']:.1f}x); "
-            f"deep onsets fast {row['deep_onsets']['fast']:g}"
+            f"deep onsets paper {row['deep_onsets']['paper']:g}, fast {row['deep_onsets']['fast']:g} "
+            f"(p {row['deep_onset_p_value']:.2f})"
         )
     lines.append(f"equal physics: {'yes' if result['equal'] else 'NO'}")
     return "\n".join(lines)

@@ -1,0 +1,71 @@
+"""The validation benchmark of fast mode against paper mode (ringsim.validation): its statistics and its kept
+run summaries, on runs far too short to say anything of the physics (that is the benchmark's own job)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from ringsim import Scene, validation
+from ringsim.run import RunSettings
+
+SETTINGS = RunSettings(orbits=0.3, discard=0.1, sample_every=0.05, snapshot_every=0.3, checkpoint_every=0)
+
+
+def tiny_scene() -> Scene:
+    return Scene.standard().with_values({"n_particles": 60, "gravity.r_grav": 11.0})
+
+
+def test_welch_matches_hand_computation():
+    """Welch's t-test of two samples with known means and variances: difference 1, standard error
+    sqrt(1/3 + 1/3) (sample variances 1 each over 3 values), t = 1.2247 with 4 degrees of freedom, p = 0.288."""
+    out = validation.welch([1.0, 2.0, 3.0], [2.0, 3.0, 4.0])
+    assert out["difference"] == pytest.approx(1.0)
+    assert out["standard_error"] == pytest.approx((2.0 / 3.0) ** 0.5)
+    assert out["p_value"] == pytest.approx(0.2879, abs=1e-4)
+    assert validation.welch([1.0, 1.0], [1.0, 1.0])["p_value"] == 1.0
+
+
+def test_fisher_matches_hand_computation():
+    """Fisher's exact test on accreting seeds: 5 of 5 against 0 of 5 has the two-sided p = 2/252 (the two most
+    extreme of the C(10, 5) = 252 tables with these margins); 5 against 4 of 5 is no evidence (p = 1)."""
+    assert validation.fisher(5, 0, 5) == pytest.approx(2 / 252)
+    assert validation.fisher(5, 4, 5) == pytest.approx(1.0)
+    assert validation.fisher(3, 3, 5) == 1.0
+
+
+def test_deep_onset_comparison():
+    """Deep onsets: 0 against 0 is no evidence (p = 1); 7 against 7 neither (p = P(X >= 7 | 14, 1/2) = 0.605);
+    6 in fast mode against none in paper mode is (p = 2^-6)."""
+    assert validation.more_often(0, 0) == 1.0
+    assert validation.more_often(7, 7) == pytest.approx(0.6047, abs=1e-4)
+    assert validation.more_often(6, 0) == pytest.approx(2.0**-6)
+
+
+def test_kept_summaries_are_reused_and_keyed_by_settings(tmp_path, monkeypatch):
+    """With a work directory each run's summary is written once; a second call reads them all (no run), and
+    other settings make other files instead of reusing these."""
+    result = validation.compare(tiny_scene(), [130_000.0], [0, 1], SETTINGS, work_dir=tmp_path)
+    kept = sorted(tmp_path.glob("*.json"))
+    assert len(kept) == 4  # 2 modes x 2 seeds
+    assert {json.loads(p.read_text())["c_total"] > 0 for p in kept} == {True}
+    assert set(result["distances"]["130000"]["observables"]) == set(validation.OBSERVABLES)
+
+    def no_runs(*args, **kwargs):
+        raise AssertionError("a kept run was run again")
+
+    monkeypatch.setattr(validation, "_summaries", no_runs)
+    again = validation.compare(tiny_scene(), [130_000.0], [0, 1], SETTINGS, work_dir=tmp_path)
+    assert again["runs"] == result["runs"]
+    with pytest.raises(AssertionError, match="run again"):
+        other = RunSettings(orbits=0.4, discard=0.1, sample_every=0.05, snapshot_every=0.4, checkpoint_every=0)
+        validation.compare(tiny_scene(), [130_000.0], [0, 1], other, work_dir=tmp_path)
+
+
+def test_refuses_bad_settings_before_running(tmp_path):
+    with pytest.raises(ValueError, match="seeds"):
+        validation.compare(tiny_scene(), [130_000.0], [0], SETTINGS, work_dir=tmp_path)
+    with pytest.raises(ValueError, match="alpha"):
+        validation.compare(tiny_scene(), [130_000.0], [0, 1], SETTINGS, alpha=1.5, work_dir=tmp_path)
+    assert not list(tmp_path.iterdir())
