@@ -38,8 +38,9 @@ struct ContactWork {
   double max_onset_speed = 0.0;                     // m s^-1, normal approach speed
   // An onset deeper than two steps of its approach (ξ > 2 v_n dt + 1e-6 (r_i + r_j)): paper mode begins every
   // contact within one step of the touch (the 1e-6 covers a touch from rest, ½ a dt² ~ 1e-7 m under the
-  // layer's gravity), so in fast mode it is a contact the gap test missed (or particles placed overlapping);
-  // a missed one is ~ v_n ΔT = 40 v_n dt deep.
+  // layer's gravity), so such an onset is what a contact the gap test missed would look like (~ v_n ΔT deep),
+  // or particles placed overlapping. The forces of a pair's other contacts can also push it that deep within
+  // a step (rarely; in soft aggregates more often), in either mode: ringsim.validation compares the rates.
   double step = 0.0;                                // s, dt
   std::int64_t deep_onsets = 0;
   std::vector<std::size_t>* new_pending = nullptr;  // receives pairs that become pending

@@ -5,7 +5,7 @@ equations under gravity's linear expansion and sub-steps only the busy ones by p
 - a free particle follows the analytic epicycle (and the closed form with a constant or linear forcing);
 - over a short horizon (0.01 orbit) every trajectory equals paper mode's to rounding: RK4 at ~4e4 steps per
   orbit is exact to ~1e-16 per step for free motion, and the busy group runs paper mode's arithmetic;
-- no contact is met late: counters["deep_onsets"] (onsets deeper than one step of approach) stays zero;
+- no contact is met late: counters["deep_onsets"] (onsets deeper than two steps of approach) stays zero;
 - mixed-precision gravity is within 1e-4 of double precision.
 The statistical equality over seeds and orbits is the validation benchmark (ringsim.validation).
 """
