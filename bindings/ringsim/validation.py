@@ -219,7 +219,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--max-overlap",
         type=float,
         default=RunSettings.max_overlap,
-        help="run stop, / (r_i + r_j) (default %(default)s)",
+        help="overlap / (r_i + r_j) that stops a run as unstable (default %(default)s)",
     )
     parser.add_argument("--json", type=Path, help="write the result here")
     parser.add_argument("--work-dir", type=Path, help="keep and reuse each run's summary here (resumable)")
