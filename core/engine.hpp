@@ -392,11 +392,27 @@ class Engine final : public Simulation {
   // skipped at once. A touch below v_c (elastic, γ = 0) needs no split; +inf if none lies past
   // the first onset_accept·dt.
   double predicted_onset(double t, double h) const {
-    const double sh = box_.offset(t);
+    const ParticleState& st = *target_.st;
+    const double sh = box_.offset(t), shear = frame_.shear_rate();
+    // Most pairs are passed over from their positions alone: |V0| ≤ 2 u_max + shear |R0| (u relative to the shear
+    // flow) and |A0| ≤ 2 a_max bound what the test below allows, with room for rounding, so a pair skipped here
+    // is one it skips too.
+    double u_max = 0.0, a_max = 0.0;  // m s^-1, m s^-2
+    for (Eigen::Index k = 0; k < st.size(); ++k) {
+      u_max = std::max(u_max, Vec3(st.vel(k, 0), st.vel(k, 1) + shear * st.pos(k, 0), st.vel(k, 2)).squaredNorm());
+      a_max = std::max(a_max, acc1_.row(k).squaredNorm());
+    }
+    const double closing = 1.05 * (2.0 * std::sqrt(u_max) * h + std::sqrt(a_max) * h * h);  // m
+    const double kept = std::max(0.0, 1.0 - 1.05 * shear * h);
     double earliest = std::numeric_limits<double>::infinity();
     for (const auto& p : *target_.pairs) {
       if (p.active) continue;
-      const PairMotion m = motion_of(*target_.st, acc1_, p, sh);
+      double dx = st.pos(p.i, 0) - st.pos(p.j, 0), dy = st.pos(p.i, 1) - st.pos(p.j, 1), dvy = 0.0;
+      box_.nearest(sh, dx, dy, dvy);
+      const double dz = st.pos(p.i, 2) - st.pos(p.j, 2), reach = st.radius(p.i) + st.radius(p.j);
+      const double within = (1.0 + 1e-9) * reach + closing;
+      if ((dx * dx + dy * dy + dz * dz) * kept * kept > within * within) continue;
+      const PairMotion m = motion_of(st, acc1_, p, sh);
       const double horizon = std::min(h, earliest);
       if (m.r0.norm() - m.reach > m.v0.norm() * horizon + 0.5 * m.a0.norm() * horizon * horizon) continue;
       const double s = first_touch(m.r0, m.v0, m.a0, m.reach, horizon);
