@@ -361,6 +361,10 @@ class Engine final : public Simulation {
     Vec3 r0, v0, a0;
     double reach;
   };
+  // Particle k's velocity relative to the shear flow ẏ = −shear x (its own motion, what closes gaps).
+  static Vec3 drift(const ParticleState& st, Eigen::Index k, double shear) {
+    return Vec3(st.vel(k, 0), st.vel(k, 1) + shear * st.pos(k, 0), st.vel(k, 2));
+  }
   PairMotion motion_of(const ParticleState& st, const Vec3Array& acc, const ContactPair& p, double sh) const {
     double dx = st.pos(p.i, 0) - st.pos(p.j, 0), dy = st.pos(p.i, 1) - st.pos(p.j, 1);
     double dvy = st.vel(p.i, 1) - st.vel(p.j, 1);
@@ -399,7 +403,7 @@ class Engine final : public Simulation {
     // is one it skips too.
     double u_max = 0.0, a_max = 0.0;  // m s^-1, m s^-2
     for (Eigen::Index k = 0; k < st.size(); ++k) {
-      u_max = std::max(u_max, Vec3(st.vel(k, 0), st.vel(k, 1) + shear * st.pos(k, 0), st.vel(k, 2)).squaredNorm());
+      u_max = std::max(u_max, drift(st, k, shear).squaredNorm());
       a_max = std::max(a_max, acc1_.row(k).squaredNorm());
     }
     const double closing = 1.05 * (2.0 * std::sqrt(u_max) * h + std::sqrt(a_max) * h * h);  // m
@@ -546,9 +550,7 @@ class Engine final : public Simulation {
     fastest_free_ = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       if (busy_[i]) continue;
-      const auto r = static_cast<Eigen::Index>(i);
-      const Vec3 u(st_.vel(r, 0), st_.vel(r, 1) + shear * st_.pos(r, 0), st_.vel(r, 2));
-      fastest_free_ = std::max(fastest_free_, u.norm());
+      fastest_free_ = std::max(fastest_free_, drift(st_, static_cast<Eigen::Index>(i), shear).norm());
     }
     fastest_free_ *= 1.01;  // its change over a gravity interval, (ΩΔT)² ~ 1e-4 of it, with room
   }
@@ -602,9 +604,7 @@ class Engine final : public Simulation {
     const double closing0 = neighbours_.closing(shear, t0);
     filter_group_pairs(t0);
     path_.assign(busy_.size(), 0.0);
-    auto speed = [&](Eigen::Index k) {
-      return Vec3(g.st.vel(k, 0), g.st.vel(k, 1) + shear * g.st.pos(k, 0), g.st.vel(k, 2)).norm();
-    };
+    auto speed = [&](Eigen::Index k) { return drift(g.st, k, shear).norm(); };
     group_speed_.resize(static_cast<std::size_t>(g.st.size()));
     for (Eigen::Index k = 0; k < g.st.size(); ++k) group_speed_[static_cast<std::size_t>(k)] = speed(k);
     std::int64_t s = 0;

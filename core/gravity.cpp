@@ -56,10 +56,10 @@ void arrange(const ParticleState& st, const ShearingBox& box, double r_grav, Gra
   for (std::size_t k = 0; k < count; ++k) strips.start[k + 1] += strips.start[k];
   g.order.resize(n);
   for (std::size_t i = 0; i < n; ++i) g.order[i] = static_cast<Eigen::Index>(i);
+  const int axis = one_strip ? 0 : 1;  // within a strip
   std::sort(g.order.begin(), g.order.end(), [&](Eigen::Index a, Eigen::Index b) {
     const int sa = g.strip_of[static_cast<std::size_t>(a)], sb = g.strip_of[static_cast<std::size_t>(b)];
     if (sa != sb) return sa < sb;
-    const int axis = one_strip ? 0 : 1;
     return st.pos(a, axis) < st.pos(b, axis) || (st.pos(a, axis) == st.pos(b, axis) && a < b);
   });
 }

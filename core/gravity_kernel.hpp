@@ -63,96 +63,103 @@ void add_window(const Real* y, std::size_t begin, std::size_t end, double centre
   }
 }
 
+// The box and cut-off in the pair loop's precision.
+template <class Real>
+struct PairConstants {
+  Real L, half, shear, sh, rg2, G;
+  PairConstants(const ShearingBox& box, double s, double r_grav)
+      : L(static_cast<Real>(box.L)), half(static_cast<Real>(box.half)), shear(static_cast<Real>(box.shear_velocity)),
+        sh(static_cast<Real>(s)), rg2(static_cast<Real>(r_grav * r_grav)), G(static_cast<Real>(units::G)) {}
+};
+
 // Sums row i against the rows of runs (begin, end pairs, ascending) above i: each pair once, from its lower row.
+// Returns the number of pairs examined.
 template <bool WithJerk, class Real>
-struct RowSum {
-  const Real L, half, shear, sh, rg2, G;
-  const Real *x, *y, *z, *vx, *vy, *vz, *m, *r;
-  Real *ax, *ay, *az, *jx, *jy, *jz;
-
-  RowSum(GravitySoa<Real>& g, const ShearingBox& box, double s, double r_grav)
-      : L(static_cast<Real>(box.L)), half(static_cast<Real>(box.half)),
-        shear(static_cast<Real>(box.shear_velocity)), sh(static_cast<Real>(s)),
-        rg2(static_cast<Real>(r_grav * r_grav)), G(static_cast<Real>(units::G)),
-        x(g.x.data()), y(g.y.data()), z(g.z.data()), vx(g.vx.data()), vy(g.vy.data()), vz(g.vz.data()),
-        m(g.m.data()), r(g.r.data()), ax(g.ax.data()), ay(g.ay.data()), az(g.az.data()), jx(g.jx.data()),
-        jy(g.jy.data()), jz(g.jz.data()) {}
-
-  // Returns the number of pairs examined.
-  std::int64_t operator()(std::size_t i, const std::size_t* runs, std::size_t run_count) const {
-    // Locals, not members, in the loop: a store through ax[j] could otherwise alias *this.
-    const Real L = this->L, half = this->half, shear = this->shear, sh = this->sh, rg2 = this->rg2, G = this->G;
-    const Real *x = this->x, *y = this->y, *z = this->z, *vx = this->vx, *vy = this->vy, *vz = this->vz;
-    const Real *m = this->m, *r = this->r;
-    Real *ax = this->ax, *ay = this->ay, *az = this->az, *jx = this->jx, *jy = this->jy, *jz = this->jz;
-    const Real xi = x[i], yi = y[i], zi = z[i], vxi = vx[i], vyi = vy[i], vzi = vz[i], mi = m[i], ri = r[i];
-    Real sax = 0, say = 0, saz = 0, sjx = 0, sjy = 0, sjz = 0;
-    std::int64_t examined = 0;
-    for (std::size_t k = 0; k < run_count; ++k) {
-      const std::size_t run_begin = std::max(runs[2 * k], i + 1), run_end = runs[2 * k + 1];
-      if (run_begin >= run_end) continue;
-      examined += static_cast<std::int64_t>(run_end - run_begin);
+std::int64_t sum_row(GravitySoa<Real>& g, const PairConstants<Real>& c, std::size_t i, const std::size_t* runs,
+                     std::size_t run_count) {
+  const Real L = c.L, half = c.half, shear = c.shear, sh = c.sh, rg2 = c.rg2, G = c.G;
+  const Real* x = g.x.data();
+  const Real* y = g.y.data();
+  const Real* z = g.z.data();
+  const Real* vx = g.vx.data();
+  const Real* vy = g.vy.data();
+  const Real* vz = g.vz.data();
+  const Real* m = g.m.data();
+  const Real* r = g.r.data();
+  Real* ax = g.ax.data();
+  Real* ay = g.ay.data();
+  Real* az = g.az.data();
+  Real* jx = g.jx.data();
+  Real* jy = g.jy.data();
+  Real* jz = g.jz.data();
+  const Real xi = x[i], yi = y[i], zi = z[i], vxi = vx[i], vyi = vy[i], vzi = vz[i], mi = m[i], ri = r[i];
+  Real sax = 0, say = 0, saz = 0, sjx = 0, sjy = 0, sjz = 0;
+  std::int64_t examined = 0;
+  for (std::size_t k = 0; k < run_count; ++k) {
+    const std::size_t run_begin = std::max(runs[2 * k], i + 1), run_end = runs[2 * k + 1];
+    if (run_begin >= run_end) continue;
+    examined += static_cast<std::int64_t>(run_end - run_begin);
 #pragma omp simd reduction(+ : sax, say, saz, sjx, sjy, sjz)
-      for (std::size_t j = run_begin; j < run_end; ++j) {
-        Real dx = xi - x[j], dy = yi - y[j], dvy = vyi - vy[j];
-        const Real dz = zi - z[j], dvx = vxi - vx[j], dvz = vzi - vz[j];
-        ShearingBox::nearest(L, half, sh, shear, dx, dy, dvy);
-        const Real r2 = dx * dx + dy * dy + dz * dz;
-        const Real reach = ri + r[j];
-        const bool inside = r2 < reach * reach;
-        // Inside the sphere the force goes as R/reach³: the distance is taken as max(r, reach), so one square
-        // root and one division serve both cases (and the jerk's 1/r²).
-        const Real inv = Real(1) / std::max(std::sqrt(r2), reach);
-        const Real inv_r3 = inv * inv * inv;
-        const Real w = r2 < rg2 ? G * inv_r3 : Real(0);
-        // a_i = −G m_j R_ij/r³, a_j = +G m_i R_ij/r³ (R_ij = R_i − R_j)
-        const Real wi = -w * m[j], wj = w * mi;
-        sax += wi * dx;
-        say += wi * dy;
-        saz += wi * dz;
-        ax[j] += wj * dx;
-        ay[j] += wj * dy;
-        az[j] += wj * dz;
-        if constexpr (WithJerk) {
-          // eq. (A.5): d/dt (R/r³) = (V − 3 (R·V) R / r²)/r³; inside the sphere the force is linear in R.
-          const Real radial = inside ? Real(0) : Real(3) * (dx * dvx + dy * dvy + dz * dvz) * (inv * inv);
-          const Real ex = dvx - radial * dx, ey = dvy - radial * dy, ez = dvz - radial * dz;
-          sjx += wi * ex;
-          sjy += wi * ey;
-          sjz += wi * ez;
-          jx[j] += wj * ex;
-          jy[j] += wj * ey;
-          jz[j] += wj * ez;
-        }
+    for (std::size_t j = run_begin; j < run_end; ++j) {
+      Real dx = xi - x[j], dy = yi - y[j], dvy = vyi - vy[j];
+      const Real dz = zi - z[j], dvx = vxi - vx[j], dvz = vzi - vz[j];
+      ShearingBox::nearest(L, half, sh, shear, dx, dy, dvy);
+      const Real r2 = dx * dx + dy * dy + dz * dz;
+      const Real reach = ri + r[j];
+      const bool inside = r2 < reach * reach;
+      // Inside the sphere the force goes as R/reach³: the distance is taken as max(r, reach), so one square
+      // root and one division serve both cases (and the jerk's 1/r²).
+      const Real inv = Real(1) / std::max(std::sqrt(r2), reach);
+      const Real inv_r3 = inv * inv * inv;
+      const Real w = r2 < rg2 ? G * inv_r3 : Real(0);
+      // a_i = −G m_j R_ij/r³, a_j = +G m_i R_ij/r³ (R_ij = R_i − R_j)
+      const Real wi = -w * m[j], wj = w * mi;
+      sax += wi * dx;
+      say += wi * dy;
+      saz += wi * dz;
+      ax[j] += wj * dx;
+      ay[j] += wj * dy;
+      az[j] += wj * dz;
+      if constexpr (WithJerk) {
+        // eq. (A.5): d/dt (R/r³) = (V − 3 (R·V) R / r²)/r³; inside the sphere the force is linear in R.
+        const Real radial = inside ? Real(0) : Real(3) * (dx * dvx + dy * dvy + dz * dvz) * (inv * inv);
+        const Real ex = dvx - radial * dx, ey = dvy - radial * dy, ez = dvz - radial * dz;
+        sjx += wi * ex;
+        sjy += wi * ey;
+        sjz += wi * ez;
+        jx[j] += wj * ex;
+        jy[j] += wj * ey;
+        jz[j] += wj * ez;
       }
     }
-    ax[i] += sax;
-    ay[i] += say;
-    az[i] += saz;
-    if constexpr (WithJerk) {
-      jx[i] += sjx;
-      jy[i] += sjy;
-      jz[i] += sjz;
-    }
-    return examined;
   }
-};
+  ax[i] += sax;
+  ay[i] += say;
+  az[i] += saz;
+  if constexpr (WithJerk) {
+    jx[i] += sjx;
+    jy[i] += sjy;
+    jz[i] += sjz;
+  }
+  return examined;
+}
 
 // One strip (rows by ascending x): the partners of i within R_grav in x form two runs, those just to the right
 // of i and, through the sheared image, those near the right edge when i is near the left one (R_grav < L/2
 // keeps the runs apart).
 template <bool WithJerk, class Real>
-std::int64_t sorted_x_pairs(const RowSum<WithJerk, Real>& sum, std::size_t n, double r_grav) {
-  const Real* x = sum.x;
+std::int64_t sorted_x_pairs(GravitySoa<Real>& g, const PairConstants<Real>& c, double r_grav) {
+  const std::size_t n = g.x.size();
+  const Real* x = g.x.data();
   const Real reach_x = static_cast<Real>(r_grav);
   std::int64_t examined = 0;
   std::size_t near_end = 0, image_start = 0;  // first j with x_j > x_i + R_grav, first with x_j ≥ x_i + L − R_grav
   for (std::size_t i = 0; i < n; ++i) {
     near_end = std::max(near_end, i + 1);
     while (near_end < n && x[near_end] - x[i] <= reach_x) ++near_end;
-    while (image_start < n && x[image_start] - x[i] < sum.L - reach_x) ++image_start;
+    while (image_start < n && x[image_start] - x[i] < c.L - reach_x) ++image_start;
     const std::size_t runs[4] = {i + 1, near_end, std::max(near_end, image_start), n};
-    examined += sum(i, runs, 2);
+    examined += sum_row<WithJerk>(g, c, i, runs, 2);
   }
   return examined;
 }
@@ -163,10 +170,10 @@ std::int64_t sorted_x_pairs(const RowSum<WithJerk, Real>& sum, std::size_t n, do
 // those of strips near the left edge (at y − s; narrow strips keep the two sets apart, see gravity.cpp). The
 // runs are a superset of the pairs within R_grav (the mask decides).
 template <bool WithJerk, class Real>
-std::int64_t strip_pairs(const RowSum<WithJerk, Real>& sum, const GravityStrips& strips, std::vector<std::size_t>& runs,
-                         const ShearingBox& box, double s, double r_grav) {
-  const Real* x = sum.x;
-  const Real* y = sum.y;
+std::int64_t strip_pairs(GravitySoa<Real>& g, const PairConstants<Real>& c, const GravityStrips& strips,
+                         std::vector<std::size_t>& runs, const ShearingBox& box, double s, double r_grav) {
+  const Real* x = g.x.data();
+  const Real* y = g.y.data();
   const std::size_t count = strips.count();
   const std::size_t* start = strips.start.data();
   const double margin = 1e-9 * box.L;  // m: rounding of strip edges and of the Real copies stays inside the runs
@@ -195,16 +202,16 @@ std::int64_t strip_pairs(const RowSum<WithJerk, Real>& sum, const GravityStrips&
       while (first_image > b && image_distance(first_image - 1) <= r_grav) --first_image;
       for (std::size_t c = first_image; c < count; ++c)
         add_window(y, start[c], start[c + 1], centre - s, chord(image_distance(c)) + widening, box, runs);
-      for (std::size_t i = block; i < block_end; ++i) examined += sum(i, runs.data(), runs.size() / 2);
+      for (std::size_t i = block; i < block_end; ++i) examined += sum_row<WithJerk>(g, c, i, runs.data(), runs.size() / 2);
     }
   return examined;
 }
 
 template <bool WithJerk, class Real>
 std::int64_t pair_sum(GravitySoa<Real>& g, GravityScratch& scratch, const ShearingBox& box, double s, double r_grav) {
-  const RowSum<WithJerk, Real> sum(g, box, s, r_grav);
-  if (scratch.strips.count() == 1) return sorted_x_pairs(sum, g.x.size(), r_grav);
-  return strip_pairs(sum, scratch.strips, scratch.runs, box, s, r_grav);
+  const PairConstants<Real> c(box, s, r_grav);
+  if (scratch.strips.count() == 1) return sorted_x_pairs<WithJerk>(g, c, r_grav);
+  return strip_pairs<WithJerk>(g, c, scratch.strips, scratch.runs, box, s, r_grav);
 }
 
 std::int64_t pair_sums(GravityScratch& g, const ShearingBox& box, double s, double r_grav, bool with_jerk, bool mixed) {
