@@ -278,9 +278,10 @@ class Engine final : public Simulation {
 
   // One RK4 step of the target from t over h, split at damped contact onsets.
   void split_step(double t, double h) {
+    const int max_splits = setup_.integrator == Integrator::rk4_split ? max_onset_splits : 0;
     double left = h;
     for (int split = 0;; ++split) {
-      const double onset = rk4(t, left, Stage::trial, split < max_onset_splits);
+      const double onset = rk4(t, left, Stage::trial, split < max_splits);
       if (!(onset < left)) break;
       const double piece = std::min(onset + onset_margin * h, left);
       rk4(t, piece, Stage::pre_onset, false, true);  // the state at t is the one rk4 just evaluated
@@ -502,19 +503,45 @@ class Engine final : public Simulation {
     frame_.add_acceleration(st_.pos, st_.vel, base_acc_);
   }
 
+  // A bound on the gap test from a pair's separation d alone: |V0| ≤ 2 u_max + shear d (u relative to the shear
+  // flow), |A0| ≤ 2 a_max and the jerk difference ≤ 2 j_max, all over the particles, and GapTest::closing grows
+  // with each; so a pair with d (1 − safety shear' ) > reach + safety (C0 + dv H), with 5 % and 1e-9 of room, is one
+  // that the exact test lets go too (shear' = shear (H + Ω² H³/2), C0 the closing at d = 0).
+  struct FarBound {
+    double c0, per_distance, horizon;  // m, 1, s
+    bool holds(double separation_sq, double reach, double dv_sum) const {
+      const double beyond = (1.0 + 1e-9) * reach + 1.05 * GapTest::safety * (c0 + dv_sum * horizon);
+      const double kept = 1.0 - 1.05 * GapTest::safety * per_distance;
+      return kept > 0.0 && separation_sq * kept * kept > beyond * beyond;
+    }
+  };
+  FarBound far_bound(const GapTest& test, double shear) const {
+    double u_max = 0.0, a_max = 0.0, j_max = 0.0;  // squared: m² s^-2, m² s^-4, m² s^-6
+    for (Eigen::Index k = 0; k < st_.size(); ++k) {
+      u_max = std::max(u_max, drift(st_, k, shear).squaredNorm());
+      a_max = std::max(a_max, base_acc_.row(k).squaredNorm());
+      j_max = std::max(j_max, forcing_rate_.row(k).squaredNorm());
+    }
+    const double h = test.horizon, o = test.omega, v = 2.0 * std::sqrt(u_max), a = 2.0 * std::sqrt(a_max);
+    const double c0 = v * h + 0.5 * a * h * h + (2.0 * o * a + 3.0 * o * o * v + 2.0 * std::sqrt(j_max)) * h * h * h / 6.0;
+    return {c0, shear * (h + 0.5 * o * o * h * h * h), h};
+  }
+
   // busy_: the particles that may touch another within H (gap_test.hpp), also after their contacts
   // changed their velocities by up to dv. fastest_free_: the largest speed of a free particle relative to the
   // shear flow.
   void classify_busy(double t0, double horizon) {
     const auto n = static_cast<std::size_t>(st_.size());
     const auto& pairs = neighbours_.pairs;
-    const double sh = box_.offset(t0), omega0 = setup_.omega0;
+    const double sh = box_.offset(t0), omega0 = setup_.omega0, shear = frame_.shear_rate();
     const GapTest test{horizon, Frame::rotating ? setup_.omega : 0.0};
     touch_.assign(pairs.size(), 0);
     gap_.resize(pairs.size());
     own_closing_.resize(pairs.size());
     contact_speed_.resize(pairs.size());
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
+    separation_sq_.resize(pairs.size());
+    const FarBound far = far_bound(test, shear);
+    auto exact = [&](std::size_t k) {
       const auto& p = pairs[k];
       const PairMotion m = motion_of(st_, base_acc_, p, sh);
       const double jerk_difference = (forcing_rate_.row(p.i) - forcing_rate_.row(p.j)).norm();
@@ -522,6 +549,19 @@ class Engine final : public Simulation {
       own_closing_[k] = test.closing(m.v0, m.a0, jerk_difference);
       // A contact's relative speed is bounded by its approach speed and what its spring holds (ω0 ξ).
       contact_speed_[k] = m.v0.norm() + m.a0.norm() * horizon + omega0 * std::max(0.0, -gap_[k]);
+    };
+    // Most pairs are passed over from their separation alone (far_bound); the others get the exact test.
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const auto& p = pairs[k];
+      double dx = st_.pos(p.i, 0) - st_.pos(p.j, 0), dy = st_.pos(p.i, 1) - st_.pos(p.j, 1), dvy = 0.0;
+      box_.nearest(sh, dx, dy, dvy);
+      const double dz = st_.pos(p.i, 2) - st_.pos(p.j, 2);
+      separation_sq_[k] = dx * dx + dy * dy + dz * dz;
+      if (!p.active && far.holds(separation_sq_[k], st_.radius(p.i) + st_.radius(p.j), 0.0)) {
+        gap_[k] = std::numeric_limits<double>::quiet_NaN();  // not evaluated: far
+        continue;
+      }
+      exact(k);
       touch_[k] = p.active || test.may_touch(gap_[k], own_closing_[k], 0.0);
     }
     // A contact changes i's velocity by at most 2 m_j/(m_i + m_j) times its relative speed; what j gains
@@ -541,12 +581,19 @@ class Engine final : public Simulation {
       dv_[i] += share(i, j) * std::max(0.0, direct_dv_[j] - share(j, i) * contact_speed_[k]);
       dv_[j] += share(j, i) * std::max(0.0, direct_dv_[i] - share(i, j) * contact_speed_[k]);
     }
-    for (std::size_t k = 0; k < pairs.size(); ++k)
-      if (!touch_[k]) touch_[k] = test.may_touch(gap_[k], own_closing_[k], dv_[pairs[k].i] + dv_[pairs[k].j]);
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (touch_[k]) continue;
+      const auto& p = pairs[k];
+      const double dv = dv_[p.i] + dv_[p.j];
+      if (std::isnan(gap_[k])) {
+        if (far.holds(separation_sq_[k], st_.radius(p.i) + st_.radius(p.j), dv)) continue;
+        exact(k);
+      }
+      touch_[k] = test.may_touch(gap_[k], own_closing_[k], dv);
+    }
     busy_.assign(n, 0);
     for (std::size_t k = 0; k < pairs.size(); ++k)
       if (touch_[k]) busy_[pairs[k].i] = busy_[pairs[k].j] = 1;
-    const double shear = frame_.shear_rate();
     fastest_free_ = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       if (busy_[i]) continue;
@@ -816,7 +863,8 @@ class Engine final : public Simulation {
   BusyGroup group_;
   std::vector<std::uint8_t> busy_, touch_;
   std::vector<std::uint32_t> local_;                         // row of each busy particle in the group
-  std::vector<double> gap_, own_closing_, contact_speed_;    // m, m, m s^-1 per listed pair
+  std::vector<double> gap_, own_closing_, contact_speed_;    // m, m, m s^-1 per listed pair (gap NaN: not evaluated)
+  std::vector<double> separation_sq_;                        // m², per listed pair
   std::vector<double> dv_, direct_dv_, path_, group_speed_;  // m s^-1, m s^-1, m, m s^-1
   Vec3Array forcing_, forcing_rate_, base_acc_, free_pos_, free_vel_, free_spin_;
   double fastest_free_ = 0.0;                                // m s^-1

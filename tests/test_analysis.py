@@ -270,3 +270,29 @@ def test_analyse_on_the_gathered_dataset(gathered: xr.Dataset) -> None:
     assert out["n_seeds"].values.tolist() == [[1.0, 0.0], [0.0, 1.0]]
     assert out["begins_km"].dims == ("value",) and out["begins_km"].attrs["units"] == "km"
     assert out.attrs["survey"] == "test survey"
+
+
+def test_accretion_deviation_against_hand_values() -> None:
+    # "ref" ran 4 seeds at 3 distances, accreting 0, 2, 4; "other" 4 seeds at the first two only, accreting 3, 2.
+    nan = math.nan
+    ds = xr.Dataset(
+        {
+            "n_seeds": (("value", "a_km"), [[4.0, 4.0, 4.0], [4.0, 4.0, nan]]),
+            "p_accreted_2": (("value", "a_km"), [[0.0, 0.5, 1.0], [0.75, 0.5, nan]]),
+            "cpu_hours": (("value", "a_km"), [[0.01, 0.01, 0.01], [0.01, 0.02, nan]]),
+            "begins_km": (("value",), [140000.0, 130000.0]),
+        },
+        coords={"value": ["ref", "other"], "a_km": [130000, 140000, 150000]},
+    )
+    ref, other = analysis.accretion_deviation(ds, "ref")
+    assert ref["reference"] and ref["outcome_deviation"] == 0.0 and ref["min_fisher_p"] == 1.0
+    assert (ref["distances"], ref["runs"], ref["cost_ratio"]) == (3, 12, 1.0)
+    assert ref["cpu_seconds_per_run"] == pytest.approx(9.0)  # 0.03 h over 12 runs
+    assert (other["distances"], other["runs"]) == (2, 8)
+    assert other["outcome_deviation"] == pytest.approx(0.375)  # (|0.75 - 0| + |0.5 - 0.5|) / 2
+    # 3 of 4 against 0 of 4: two-sided Fisher p = (C(4,3) + C(4,3)) / C(8,3) = 8/56 (the 2-of-4 tie gives 1)
+    assert other["min_fisher_p"] == pytest.approx(1.0 / 7.0)
+    assert other["begins_shift_km"] == -10000.0
+    assert other["cpu_seconds_per_run"] == pytest.approx(13.5) and other["cost_ratio"] == pytest.approx(1.5)
+    with pytest.raises(ValueError, match="reference value 'best' is not allowed"):
+        analysis.accretion_deviation(ds, "best")

@@ -73,9 +73,11 @@ def test_json_has_every_knob_value_and_column(study: tuple[dict[str, Any], str])
                 assert head in row and (not sub or sub in row[head]), (knob.name, column)
             assert row["s_per_orbit"] > 0 and row["pair_evaluations_per_orbit"] > 0
             assert len(row["s_per_orbit_samples"]) == results["settings"]["repeats"] >= 3
-    # The contact integrator is one honest row: RK4, the default scene, no invented alternatives.
-    (rk4,) = rows_of(results, "integrator")
-    assert rk4["value"] == "RK4 (only integrator)" and rk4["default"] and rk4["ratio"] == 1.0
+    # The contact integrator: RK4 split at damped onsets (the default, most accurate) and plain RK4, which skips
+    # the splits and so evaluates fewer contact pairs per orbit
+    split, plain = rows_of(results, "integrator")
+    assert (split["value"], plain["value"]) == ("rk4_split", "rk4") and split["default"] and split["most_accurate"]
+    assert plain["pair_evaluations_per_orbit"] <= split["pair_evaluations_per_orbit"]
     # Every default row is the baseline itself: ratio exactly 1 and the same measured cost.
     defaults = [r for r in results["rows"] if r["default"]]
     assert len(defaults) == len(bench.KNOBS)
@@ -93,8 +95,7 @@ def test_errors_are_finite_and_zero_only_where_that_is_the_definition(study: tup
             for measure, error in row["errors"].items():
                 if measure not in knob.measures:
                     assert error is None, (knob.name, measure)
-                    if knob.parameter is not None:
-                        assert (measure, knob.name) in skipped, (measure, knob.name)  # and the JSON says why
+                    assert (measure, knob.name) in skipped, (measure, knob.name)  # and the JSON says why
                     continue
                 assert isinstance(error, float) and math.isfinite(error) and error >= 0.0, (knob.name, measure)
                 if row["most_accurate"] and measure in bench.RELATIVE_TO_REFERENCE:
@@ -111,7 +112,7 @@ def test_table_is_printed_with_the_cpu(study: tuple[dict[str, Any], str]) -> Non
         assert head in out
     for knob in bench.KNOBS:
         assert knob.label in out
-    assert "RK4 (only integrator)" in out
+    assert "rk4_split" in out
     assert "not measured" in out and "accretion outcome" in out
     assert "estimated core-hours" in out
 

@@ -40,6 +40,7 @@ SCENES = {
         gravity=Gravity(enabled=False), impacts=Impacts(restitution="constant", eps_n=0.5)
     ),
     "constant expansion": Scene.standard(gravity=Gravity(expansion="constant")),
+    "plain RK4 contacts": Scene.standard(integrator="rk4"),
 }
 
 

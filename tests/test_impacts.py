@@ -12,6 +12,7 @@ independent integration of the same 2-D model.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -39,6 +40,26 @@ def test_head_on_restitution_matches_target(eps_n: float, omega0_over_omega: flo
     assert hit.sim.counters["impacts"] == 1
     # 1 % is the brief's bound; the RK4 error at 50 steps per impact is ~1e-4 (measured <= 9e-5).
     assert hit.eps == pytest.approx(eps_n, rel=1e-2)
+
+
+@pytest.mark.parametrize("eps_n", (0.1, 0.5, 0.9))
+def test_plain_rk4_misses_what_the_onset_split_recovers(eps_n: float) -> None:
+    """integrator="rk4" takes a damped contact that begins inside a step as it comes: its dashpot force jumps on in
+    the middle of RK4's stages, so the realised eps_n depends on where in the step the touch falls. Over eight
+    touch phases at 50 steps per impact it misses by up to ~5e-3 (measured 5.3e-3 at eps_n = 0.1 and 0.5, 1.3e-3
+    at 0.9, where the jump is smaller), with no onset split; "rk4_split" stays within 1e-4 (measured ≤ 9e-5) at
+    every phase, one split per impact. The bounds fail if the split stops working or the plain step changes."""
+    worst = {}
+    for integrator in ("rk4_split", "rk4"):
+        scene = dataclasses.replace(free_scene(400.0, eps_n=eps_n), integrator=integrator)
+        errors = []
+        for k in range(8):
+            hit = impact(scene, lead_steps=3.01 + k / 8)
+            assert hit.sim.counters["onset_splits"] == (1 if integrator == "rk4_split" else 0)
+            errors.append(abs(hit.eps - eps_n))
+        worst[integrator] = max(errors)
+    assert worst["rk4_split"] < 1.5e-4
+    assert 2e-3 * (1.0 - eps_n) < worst["rk4"] < 1.2e-2 * (1.0 - eps_n) + 1e-3
 
 
 @pytest.mark.parametrize("omega0_over_omega", OMEGA0_OVER_OMEGA)

@@ -123,6 +123,7 @@ BAD_SCENES = {
     "c_init": dict(c_init=-1e-4),
     "steps_per_impact": dict(steps_per_impact=5.0),
     "frame": dict(frame="rotating"),
+    "integrator": dict(integrator="leapfrog"),
     "planet_gm": dict(planet_gm=-ringsim.SATURN_GM),
     "sizes.radius": dict(sizes=Sizes(radius=-1.0)),
     "sizes.r_max": dict(sizes=Sizes(law="power_law", r_min=5.0, r_max=0.5)),

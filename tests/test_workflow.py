@@ -357,10 +357,14 @@ def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
         assert fragment in page, f"{table} is not in the report"
         assert f'id="{table}"' in page
     assert page.count("<table") >= 4
-    # The accuracy-versus-cost section: its one table, a row per knob value, the paper survey's core-hours
+    # The accuracy-versus-cost section: the study's table (a row per knob value, the paper survey's core-hours) and
+    # the accretion outcome of the survey's own knob experiments (a row per value of omega0, gravity_dt, particles)
     assert 'id="accuracy"' in page and "Accuracy versus cost" in page
     section = page[page.index('<section id="accuracy">') : page.index('<section id="provenance">')]
-    assert section.count("<table") == 1 and "RK4 (only integrator)" in section and "core-hours" in section
+    assert section.count("<table") == 2 and "rk4_split" in section and "core-hours" in section
+    accretion = section[section.index('id="accuracy_accretion"') :]
+    values = sum(len(SMOKE["experiments"][e]["values"]) for e in ("omega0", "gravity_dt", "particles"))
+    assert accretion.count("<tr>") == values + 1 and accretion.count("most accurate)</small>") == 3
     assert "smoke survey" in page and "toy size for testing the workflow" in page
     visible = re.sub(r"<!--.*?-->", "", page, flags=re.S)
     assert not re.search(r"\$(title|heading|subtitle|banner|contents|body|footer)\b", visible)  # all filled in

@@ -59,6 +59,7 @@ class SceneConfig:
     frame: str
     steps_per_impact: float
     stepping: str
+    integrator: str
     sizes: SizeConfig
     gravity: GravityConfig
     impacts: ImpactConfig

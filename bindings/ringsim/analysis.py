@@ -475,3 +475,54 @@ def analyse(ds: Any, bootstrap: Mapping[str, Any]) -> Any:
     result = xr.Dataset(data_vars=out, coords=coords, attrs=dict(ds.attrs))
     result.attrs["bootstrap_json"] = json.dumps(dict(bootstrap), sort_keys=True)
     return result
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Accretion outcome against a knob's most accurate value
+
+
+def accretion_deviation(ds: Any, reference: str) -> list[dict[str, Any]]:
+    """How each value of an analysed experiment (:func:`analyse`'s output) moves the accretion outcome away from the
+    value `reference` (the knob's most accurate one), at the distances where both ran. Per value: the mean over
+    those distances of |p(value) − p(reference)|, p the fraction of seeds accreting (method 1, 2-orbit survival;
+    0 to 1), the smallest Fisher exact p-value of the two seed counts over the distances (a real difference is
+    one below the chosen level), the shift of "accretion begins" (km, NaN where either has none), and the mean CPU
+    seconds per run with its ratio to the reference's."""
+    from scipy import stats
+
+    labels = [str(v) for v in ds["value"].values]
+    if reference not in labels:
+        raise ValueError(f"reference value {reference!r} is not allowed: the experiment has {', '.join(labels)}")
+    p = np.asarray(ds["p_accreted_2"].values, dtype=np.float64)
+    n = np.nan_to_num(np.asarray(ds["n_seeds"].values, dtype=np.float64))
+    cpu_s = np.nan_to_num(np.asarray(ds["cpu_hours"].values, dtype=np.float64)) * 3600.0
+    begins = np.asarray(ds["begins_km"].values, dtype=np.float64)
+    r = labels.index(reference)
+
+    def seconds_per_run(i: int) -> float:
+        return float(cpu_s[i].sum() / n[i].sum()) if n[i].sum() > 0 else math.nan
+
+    def fisher_p(i: int, k: int) -> float:
+        hits, ref_hits = round(p[i, k] * n[i, k]), round(p[r, k] * n[r, k])
+        return float(stats.fisher_exact([[hits, n[i, k] - hits], [ref_hits, n[r, k] - ref_hits]]).pvalue)
+
+    rows = []
+    for i, label in enumerate(labels):
+        both = (n[i] > 0) & (n[r] > 0)
+        p_values = [fisher_p(i, k) for k in np.flatnonzero(both)]
+        cost = seconds_per_run(i)
+        rows.append(
+            {
+                "value": label,
+                "reference": i == r,
+                "distances": int(both.sum()),
+                "runs": int(n[i].sum()),
+                "outcome_deviation": float(np.mean(np.abs(p[i, both] - p[r, both]))) if both.any() else math.nan,
+                "min_fisher_p": min(p_values) if p_values else math.nan,
+                "begins_km": float(begins[i]),
+                "begins_shift_km": float(begins[i] - begins[r]),
+                "cpu_seconds_per_run": cost,
+                "cost_ratio": cost / seconds_per_run(r),
+            }
+        )
+    return rows

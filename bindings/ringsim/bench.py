@@ -158,8 +158,8 @@ SKIPPED: dict[str, str] = {
         "act on them"
     ),
     "energy": (
-        "the contact-free cluster has no contact for ω0/Ω or the steps per impact to act on (they only set the RK4 "
-        "step, which divides ΔT either way); the contacts' accuracy is the ε_n error"
+        "the contact-free cluster has no contact for ω0/Ω, the steps per impact or the contact integrator to act on "
+        "(the first two only set the RK4 step, which divides ΔT either way); the contacts' accuracy is the ε_n error"
     ),
     "aggregate_spin": (
         "the prepared aggregate measures the gravity expansion (Fig. 13); a run costs ∝ ω0/Ω × steps per impact "
@@ -167,25 +167,21 @@ SKIPPED: dict[str, str] = {
     ),
 }
 
-INTEGRATOR = "RK4 (only integrator)"
-
 
 @dataclass(frozen=True)
 class Knob:
-    """A numerical setting: the scene key it sets (None: the contact integrator, which has one value, RK4), its
-    values, the most accurate of them (`reference`) and the error measures that apply to it."""
+    """A numerical setting: the scene key it sets, its values, the most accurate of them (`reference`) and the error
+    measures that apply to it."""
 
     name: str
     label: str
-    parameter: str | None
+    parameter: str
     values: tuple[Any, ...]
     reference: Any
     measures: tuple[str, ...]
 
     def default(self) -> Any:
         """The scene's default value (Scene.standard()), paper mode for the stepping scheme."""
-        if self.parameter is None:
-            return self.values[0]
         if self.parameter == "stepping":
             return "paper"
         node: Any = Scene.standard()
@@ -195,7 +191,7 @@ class Knob:
 
     def overrides(self, value: Any) -> dict[str, Any]:
         """The scene keys that set `value`; {} for the default (the baseline scene itself)."""
-        if self.parameter is None or value == self.default():
+        if value == self.default():
             return {}
         return {self.parameter: value}
 
@@ -249,9 +245,14 @@ KNOBS: tuple[Knob, ...] = (
         "double",
         ("energy", "aggregate_spin", "c_total"),
     ),
-    # One row, the default scene: there is no other contact integrator to compare with, so only the measures with
-    # an exact answer apply.
-    Knob("integrator", "contact integrator", None, (INTEGRATOR,), INTEGRATOR, ("eps_n", "energy")),
+    Knob(
+        "integrator",
+        "contact integrator",
+        "integrator",
+        ("rk4_split", "rk4"),
+        "rk4_split",  # RK4 split at damped onsets: the dashpot force never starts inside a step
+        ("eps_n", "aggregate_spin", "c_total"),
+    ),
 )
 KNOB_NAMES = tuple(k.name for k in KNOBS)
 COLUMNS = (
@@ -561,7 +562,7 @@ def accuracy_cost(
         say(f"{knob.name} = {value}: measured ({time.perf_counter() - started:.0f} s)")
 
     not_measured = [
-        {"what": measure, "knobs": [k.name for k in knobs if measure not in k.measures and k.parameter], "why": why}
+        {"what": measure, "knobs": [k.name for k in knobs if measure not in k.measures], "why": why}
         for measure, why in SKIPPED.items()
     ]
     not_measured = [n for n in not_measured if n["knobs"]]
@@ -574,8 +575,9 @@ def accuracy_cost(
                 f"whether and where accretion begins rests on {PAPER_SEEDS} seeds of {PAPER_ORBITS:g} orbits per "
                 f"distance (the paper's runs): at the measured costs that is {min(run_hours):.2g}-{max(run_hours):.2g} "
                 f"core-hours per setting and distance, {sum(run_hours):.3g} for this study's {len(run_hours)} rows "
-                "at one distance, beyond a benchmark; the survey's omega0 and gravity_dt experiments (Table 1) "
-                "measure it for ω0/Ω and ΔT"
+                "at one distance, beyond a benchmark; the survey's omega0, gravity_dt and particles experiments "
+                "(Table 1) measure it for ω0/Ω, ΔT and N (the report's table of the accretion outcome against each "
+                "knob), ringsim validate-fast for the stepping scheme"
             ),
         }
     )

@@ -75,6 +75,8 @@ class Scene:
     frame: str = "hill"  # "hill" (Hill's equations 7-9) | "inertial" (free space, plain periodic box)
     steps_per_impact: float = 50.0  # RK4 steps per impact duration π/ω0
     stepping: str = "fast"  # "fast": free particles in one exact step per ΔT | "paper": every particle every RK4 step
+    # "rk4_split": RK4 steps split at damped contact onsets, so the dashpot force starts inside no step | "rk4": plain
+    integrator: str = "rk4_split"
     sizes: Sizes = field(default_factory=Sizes)
     gravity: Gravity = field(default_factory=Gravity)
     impacts: Impacts = field(default_factory=Impacts)

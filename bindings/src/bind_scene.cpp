@@ -70,6 +70,7 @@ void export_scene(py::module_& m) {
       .def_readwrite("frame", &SceneConfig::frame)
       .def_readwrite("steps_per_impact", &SceneConfig::steps_per_impact)
       .def_readwrite("stepping", &SceneConfig::stepping)
+      .def_readwrite("integrator", &SceneConfig::integrator)
       .def_readwrite("sizes", &SceneConfig::sizes)
       .def_readwrite("gravity", &SceneConfig::gravity)
       .def_readwrite("impacts", &SceneConfig::impacts)

@@ -489,6 +489,81 @@ def accuracy_section(
     return title, "\n".join(parts)
 
 
+# The survey's experiments that vary a numerical knob (paper Table 1): experiment -> (knob, scene key, its most
+# accurate value: the largest or the smallest).
+ACCRETION_KNOBS = {
+    "omega0": ("ω<sub>0</sub>/Ω", "impacts.omega0_over_omega", max),
+    "gravity_dt": ("ΔT [orbits]", "gravity.dt_orbits", min),
+    "particles": ("N", "n_particles", max),
+}
+
+
+def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, label: str, reduced: bool) -> str:
+    """The accretion outcome's deviation from each knob's most accurate value, from the survey's own runs of the
+    experiments that vary a numerical knob (ringsim.analysis.accretion_deviation); '' when it has none of them."""
+    import xarray as xr
+
+    from ringsim.analysis import accretion_deviation
+    from ringsim.scene import Scene
+
+    base = Scene.standard().with_values(json.loads(config_json).get("scene") or {})
+    rows, runs, hours = [], 0, 0.0
+    for path in analysis_paths:
+        with xr.open_dataset(path) as ds:
+            experiment = str(ds.attrs.get("experiment") or Path(path).stem)
+            if experiment not in ACCRETION_KNOBS or ds.sizes["value"] < 2:
+                continue
+            knob, key, most_accurate = ACCRETION_KNOBS[experiment]
+            labels = [str(v) for v in ds["value"].values]
+            reference = most_accurate(labels, key=float)
+            node: Any = base
+            for part in key.split("."):
+                node = getattr(node, part)
+            runs += int(ds.attrs.get("n_runs", 0))
+            hours += float(ds.attrs.get("cpu_hours", 0.0))
+            for k, row in enumerate(accretion_deviation(ds, reference)):
+                flags = (("default", float(row["value"]) == float(node)), ("most accurate", row["reference"]))
+                marks = [mark for mark, on in flags if on]
+                value = esc(row["value"]) + (f" <small>({', '.join(marks)})</small>" if marks else "")
+                shift = row["begins_shift_km"]
+                begins = f"{row['begins_km']:,.0f}" if math.isfinite(row["begins_km"]) else "none within the grid"
+                rows.append(
+                    f'<tr><td class="label">{knob if k == 0 else ""}</td><td>{value}</td>'
+                    f'<td class="num">{sig(row["cpu_seconds_per_run"])}</td>'
+                    f'<td class="num">{sig(row["cost_ratio"])}</td>'
+                    f'<td class="num">{row["runs"]}</td><td class="num">{sig(row["outcome_deviation"], 2)}</td>'
+                    f'<td class="num">{sig(row["min_fisher_p"], 2)}</td>'
+                    f'<td class="num">{begins}</td>'
+                    f'<td class="num">{signed(shift) if math.isfinite(shift) else NOT_MEASURED}</td></tr>'
+                )
+    if not rows:
+        return ""
+    survey = f'<span class="survey">{esc(label)}</span>' + (" (reduced: see the banner)" if reduced else "")
+    table_caption = (
+        "<strong>Accretion outcome against cost.</strong> The survey's own runs of the experiments that vary a "
+        "numerical knob (Table 1), each value against the knob's most accurate one at the distances both ran: "
+        "<em>outcome deviation</em> = the mean over the distances of |p − p<sub>most accurate</sub>|, p the fraction "
+        "of seeds that accrete (method 1, 2-orbit survival; 0 = the same outcome everywhere, 1 = the opposite); "
+        "<em>smallest Fisher p</em> = the smallest two-sided Fisher exact p-value of the two seed counts over the "
+        "distances (below ~0.01 a real difference; with few seeds no difference can reach it); the shift of "
+        "<em>accretion begins</em> against the most accurate value; wall time of one run on one core, the mean "
+        f"over the value's runs. Measured for the {survey}."
+    )
+    return (
+        '<section class="item" id="accuracy_accretion">\n<h3>Accretion outcome against each knob</h3>\n'
+        f'<div class="scroll"><table class="ringsim-table accuracy"><caption>{table_caption}</caption><thead><tr>'
+        "<th>Knob</th><th>Value</th><th>Wall time [s per run]</th><th>Ratio</th><th>Runs</th>"
+        "<th>Outcome deviation</th><th>Smallest Fisher p</th><th>Accretion begins [km]</th><th>Shift [km]</th>"
+        "</tr></thead><tbody>" + "".join(rows) + "</tbody></table></div>\n"
+        '<p class="note">Not here: the gravity expansion and precision (no accretion experiment varies them alone: '
+        "the gravity_method runs of Fig. 13 vary expansion and ΔT together, at one distance), the stepping scheme "
+        "(the survey runs fast mode; <code>ringsim validate-fast --accretion-distances</code> compares the accretion "
+        "counts of both modes, README), the contact integrator (no accretion experiment varies it).</p>\n"
+        f'<p class="rests">{survey}; rests on: {runs} runs, {sig(hours)} CPU-hours (experiments '
+        f"{', '.join(ACCRETION_KNOBS)}).</p>\n</section>"
+    )
+
+
 def _count(x: Any) -> str:
     try:
         return f"{int(x):,}"
@@ -681,8 +756,12 @@ def write_report(
                 bool(reduced_text),
                 measured_scale(config_json, run_files),
             )
-            body.append(f'<section id="accuracy">\n<h2>Accuracy versus cost</h2>\n{html_text}\n</section>')
-            contents.append(("accuracy", "Accuracy versus cost", [("accuracy_cost", heading)]))
+            entries = [("accuracy_cost", heading)]
+            accretion = accretion_outcome_section(analyses, config_json, label, bool(reduced_text))
+            if accretion:
+                entries.append(("accuracy_accretion", "Accretion outcome against each knob"))
+            body.append(f'<section id="accuracy">\n<h2>Accuracy versus cost</h2>\n{html_text}\n{accretion}\n</section>')
+            contents.append(("accuracy", "Accuracy versus cost", entries))
         body.append(
             '<section id="provenance">\n<h2>Configuration and provenance</h2>\n'
             f"{provenance_section(survey, config_json, info, built)}\n</section>"
