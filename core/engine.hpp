@@ -276,7 +276,8 @@ class Engine final : public Simulation {
     neighbours_.advance(st_, frame_.shear_rate(), h, time());
   }
 
-  // One RK4 step of the target from t over h, split at damped contact onsets.
+  // One RK4 step of the target from t over h, split at damped contact onsets (integrator rk4_split; plain rk4
+  // takes it whole).
   void split_step(double t, double h) {
     const int max_splits = setup_.integrator == Integrator::rk4_split ? max_onset_splits : 0;
     double left = h;
@@ -503,28 +504,16 @@ class Engine final : public Simulation {
     frame_.add_acceleration(st_.pos, st_.vel, base_acc_);
   }
 
-  // A bound on the gap test from a pair's separation d alone: |V0| ≤ 2 u_max + shear d (u relative to the shear
-  // flow), |A0| ≤ 2 a_max and the jerk difference ≤ 2 j_max, all over the particles, and GapTest::closing grows
-  // with each; so a pair with d (1 − safety shear' ) > reach + safety (C0 + dv H), with 5 % and 1e-9 of room, is one
-  // that the exact test lets go too (shear' = shear (H + Ω² H³/2), C0 the closing at d = 0).
-  struct FarBound {
-    double c0, per_distance, horizon;  // m, 1, s
-    bool holds(double separation_sq, double reach, double dv_sum) const {
-      const double beyond = (1.0 + 1e-9) * reach + 1.05 * GapTest::safety * (c0 + dv_sum * horizon);
-      const double kept = 1.0 - 1.05 * GapTest::safety * per_distance;
-      return kept > 0.0 && separation_sq * kept * kept > beyond * beyond;
-    }
-  };
+  // The gap test's bound from separations alone, over the largest speed relative to the shear flow, acceleration
+  // without contacts and jerk of gravity's expansion among the particles.
   FarBound far_bound(const GapTest& test, double shear) const {
-    double u_max = 0.0, a_max = 0.0, j_max = 0.0;  // squared: m² s^-2, m² s^-4, m² s^-6
+    double u2 = 0.0, a2 = 0.0, j2 = 0.0;  // m² s^-2, m² s^-4, m² s^-6
     for (Eigen::Index k = 0; k < st_.size(); ++k) {
-      u_max = std::max(u_max, drift(st_, k, shear).squaredNorm());
-      a_max = std::max(a_max, base_acc_.row(k).squaredNorm());
-      j_max = std::max(j_max, forcing_rate_.row(k).squaredNorm());
+      u2 = std::max(u2, drift(st_, k, shear).squaredNorm());
+      a2 = std::max(a2, base_acc_.row(k).squaredNorm());
+      j2 = std::max(j2, forcing_rate_.row(k).squaredNorm());
     }
-    const double h = test.horizon, o = test.omega, v = 2.0 * std::sqrt(u_max), a = 2.0 * std::sqrt(a_max);
-    const double c0 = v * h + 0.5 * a * h * h + (2.0 * o * a + 3.0 * o * o * v + 2.0 * std::sqrt(j_max)) * h * h * h / 6.0;
-    return {c0, shear * (h + 0.5 * o * o * h * h * h), h};
+    return FarBound(test, std::sqrt(u2), std::sqrt(a2), std::sqrt(j2), shear);
   }
 
   // busy_: the particles that may touch another within H (gap_test.hpp), also after their contacts
