@@ -163,7 +163,9 @@ SKIPPED: dict[str, str] = {
     ),
     "aggregate_spin": (
         "the prepared aggregate measures the gravity expansion (Fig. 13); a run costs ∝ ω0/Ω × steps per impact "
-        "(8 times the default's at ω0/Ω = 3200), and the contacts' accuracy is the ε_n error"
+        "(8 times the default's at ω0/Ω = 3200), and the contacts' accuracy is the ε_n error; the settled body's "
+        "contacts begin slower than v_c (elastic under the Bridges law), so no onset is damped and both contact "
+        "integrators take the same steps"
     ),
 }
 
@@ -251,7 +253,7 @@ KNOBS: tuple[Knob, ...] = (
         "integrator",
         ("rk4_split", "rk4"),
         "rk4_split",  # RK4 split at damped onsets: the dashpot force never starts inside a step
-        ("eps_n", "aggregate_spin", "c_total"),
+        ("eps_n", "c_total"),
     ),
 )
 KNOB_NAMES = tuple(k.name for k in KNOBS)
