@@ -507,15 +507,16 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
     from ringsim.scene import Scene
 
     base = Scene.standard().with_values(json.loads(config_json).get("scene") or {})
-    rows, runs, hours = [], 0, 0.0
+    rows, runs, hours, included = [], 0, 0.0, []
     for path in analysis_paths:
         with xr.open_dataset(path) as ds:
             experiment = str(ds.attrs.get("experiment") or Path(path).stem)
-            if experiment not in ACCRETION_KNOBS or ds.sizes["value"] < 2:
-                continue
-            knob, key, most_accurate = ACCRETION_KNOBS[experiment]
             labels = [str(v) for v in ds["value"].values]
+            if experiment not in ACCRETION_KNOBS or len(labels) < 2 or not all(_is_number(v) for v in labels):
+                continue  # a configuration may label its values in words: then no value is "most accurate"
+            knob, key, most_accurate = ACCRETION_KNOBS[experiment]
             reference = most_accurate(labels, key=float)
+            included.append(experiment)
             node: Any = base
             for part in key.split("."):
                 node = getattr(node, part)
@@ -560,8 +561,16 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
         "(the survey runs fast mode; <code>ringsim validate-fast --accretion-distances</code> compares the accretion "
         "counts of both modes, README), the contact integrator (no accretion experiment varies it).</p>\n"
         f'<p class="rests">{survey}; rests on: {runs} runs, {sig(hours)} CPU-hours (experiments '
-        f"{', '.join(ACCRETION_KNOBS)}).</p>\n</section>"
+        f"{', '.join(included)}).</p>\n</section>"
     )
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
 
 
 def _count(x: Any) -> str:
