@@ -69,3 +69,22 @@ def test_refuses_bad_settings_before_running(tmp_path):
     with pytest.raises(ValueError, match="alpha"):
         validation.compare(tiny_scene(), [130_000.0], [0, 1], SETTINGS, alpha=1.5, work_dir=tmp_path)
     assert not list(tmp_path.iterdir())
+
+
+def test_fast_overrides_reach_only_the_fast_runs(tmp_path):
+    """--fast-set: the fast-mode runs take the overrides, paper mode's stay the reference. With and without them the
+    paper runs are the same kept files and the fast runs are other ones; an unknown key is refused before any run."""
+    with pytest.raises(ValueError, match="integrater"):
+        validation.compare(
+            tiny_scene(), [130_000.0], [0, 1], SETTINGS, work_dir=tmp_path, fast_overrides={"integrater": 1}
+        )
+    assert not list(tmp_path.iterdir())
+    cheap = validation.compare(
+        tiny_scene(), [130_000.0], [0, 1], SETTINGS, work_dir=tmp_path, fast_overrides={"integrator": "rk4"}
+    )
+    assert cheap["fast_overrides"] == {"integrator": "rk4"}
+    assert "fast (integrator=rk4) against paper mode" in validation.format_table(cheap)
+    plain = validation.compare(tiny_scene(), [130_000.0], [0, 1], SETTINGS, work_dir=tmp_path)
+    kept = [p.name for p in tmp_path.glob("*.json")]
+    assert sum(name.startswith("paper-") for name in kept) == 2 and sum(name.startswith("fast-") for name in kept) == 4
+    assert cheap["runs"]["130000"]["paper"] == plain["runs"]["130000"]["paper"]

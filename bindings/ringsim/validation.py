@@ -9,6 +9,9 @@ equal counts). Onsets deeper than two steps of their approach (the `deep_onsets`
 would have missed) must not be more frequent in fast mode than in paper mode, where the forces of a pair's other
 contacts in an aggregate with soft springs can make one now and then.
 
+``--fast-set KEY=VALUE`` sets a scene key in the fast-mode runs only, so that fast mode with cheaper settings (plain
+RK4 contacts, mixed-precision gravity) is held against paper mode's reference ones.
+
 Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings). With
 ``--work-dir`` every run's summary is kept there as it finishes, named by a hash of its scene and settings: a second
 call with the same build reuses them, so an interrupted validation resumes, and calls over disjoint distances (one
@@ -26,7 +29,7 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -110,9 +113,13 @@ def compare(
     alpha: float = 0.01,
     accretion_distances: Sequence[float] = (),
     work_dir: Path | None = None,
+    fast_overrides: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Both modes at every distance and seed; statistics per observable, accretion counts, costs, verdict.
-    work_dir: where run summaries are kept and reused (see the module's doc); None: a temporary directory."""
+    work_dir: where run summaries are kept and reused (see the module's doc); None: a temporary directory.
+    fast_overrides: scene keys set in the fast-mode runs only (cheaper settings, e.g. {"integrator": "rk4"}), so
+    that fast mode with them is compared with paper mode's reference settings."""
+    fast_overrides = dict(fast_overrides or {})
     if not seeds or len(seeds) < 2:
         raise ValueError(f"seeds {list(seeds)!r} are not allowed: need at least 2 for a standard error")
     if not 0 < alpha < 1:
@@ -120,6 +127,7 @@ def compare(
     settings.validate()
     for a_km in (*distances, *accretion_distances):
         base.with_values({"a_km": a_km}).validate()
+        base.with_values({"a_km": a_km, **fast_overrides}).validate()
     runs: dict[str, dict[str, list[dict[str, Any]]]] = {}
     with tempfile.TemporaryDirectory(prefix="ringsim-validate-") as tmp:
         kept = Path(tmp) if work_dir is None else work_dir
@@ -129,7 +137,8 @@ def compare(
             runs[key] = {mode: [] for mode in MODES}
             for seed in seeds:
                 for mode in MODES:
-                    scene = base.with_values({"a_km": a_km, "seed": seed, "stepping": mode})
+                    extra = fast_overrides if mode == "fast" else {}
+                    scene = base.with_values({"a_km": a_km, "seed": seed, "stepping": mode, **extra})
                     runs[key][mode].append(_kept_summaries(scene, settings, kept))
                     print(f"validate: a = {key} km seed {seed} {mode} done", file=sys.stderr, flush=True)
     verdict = True
@@ -164,6 +173,7 @@ def compare(
         "cpu": cpu_model(),
         "software": software(),
         "scene": base.as_dict(),
+        "fast_overrides": fast_overrides,
         "orbits": settings.orbits,
         "discard": settings.discard_for(base),
         "seeds": list(seeds),
@@ -175,8 +185,10 @@ def compare(
 
 
 def format_table(result: dict[str, Any]) -> str:
+    extra = ", ".join(f"{k}={v}" for k, v in result.get("fast_overrides", {}).items())
     lines = [
-        f"fast against paper mode: {len(result['seeds'])} seeds x {result['orbits']:g} orbits "
+        f"fast{f' ({extra})' if extra else ''} against paper mode: {len(result['seeds'])} seeds x "
+        f"{result['orbits']:g} orbits "
         f"(discard {result['discard']:g}), Welch p >= {result['alpha']:g} required; CPU: {result['cpu']}",
         f"{'a_km':>7s} {'observable':12s} {'paper':>11s} {'fast':>11s} {'diff/se':>8s} {'p':>6s}",
     ]
@@ -216,6 +228,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--alpha", type=float, default=0.01, help="significance level (default %(default)s)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="scene override")
     parser.add_argument(
+        "--fast-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="scene override for the fast-mode runs only (e.g. integrator=rk4): cheaper settings against paper mode",
+    )
+    parser.add_argument(
         "--max-overlap",
         type=float,
         default=RunSettings.max_overlap,
@@ -243,6 +262,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             alpha=args.alpha,
             accretion_distances=_numbers(args.accretion_distances),
             work_dir=args.work_dir,
+            fast_overrides=overrides(args.fast_set),
         )
     except ValueError as err:
         print(f"ringsim validate-fast: {err}", file=sys.stderr)
