@@ -10,7 +10,9 @@ would have missed) must not be more frequent in fast mode than in paper mode, wh
 contacts in an aggregate with soft springs can make one now and then.
 
 ``--fast-set KEY=VALUE`` sets a scene key in the fast-mode runs only, so that fast mode with cheaper settings (plain
-RK4 contacts, mixed-precision gravity) is held against paper mode's reference ones.
+RK4 contacts, mixed-precision gravity) is held against paper mode's reference ones. The deep-onset comparison then
+compares the settings too: plain RK4 commits an onset at the end of the step its touch falls in and counts about
+ten times as many deep ones as the split, in either mode (README).
 
 Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings). With
 ``--work-dir`` every run's summary is kept there as it finishes, named by a hash of its scene and settings: a second
