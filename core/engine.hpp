@@ -367,6 +367,23 @@ class Engine final : public Simulation {
   static Vec3 drift(const ParticleState& st, Eigen::Index k, double shear) {
     return Vec3(st.vel(k, 0), st.vel(k, 1) + shear * st.pos(k, 0), st.vel(k, 2));
   }
+  // A pair's squared nearest-image centre distance (m²) at shear offset sh.
+  double separation_sq(const ParticleState& st, const ContactPair& p, double sh) const {
+    double dx = st.pos(p.i, 0) - st.pos(p.j, 0), dy = st.pos(p.i, 1) - st.pos(p.j, 1), dvy = 0.0;
+    box_.nearest(sh, dx, dy, dvy);
+    const double dz = st.pos(p.i, 2) - st.pos(p.j, 2);
+    return dx * dx + dy * dy + dz * dz;
+  }
+  // The largest speed relative to the shear flow among st's particles (m s^-1).
+  static double fastest_drift(const ParticleState& st, double shear) {
+    double u2 = 0.0;  // m² s^-2
+    for (Eigen::Index k = 0; k < st.size(); ++k) u2 = std::max(u2, drift(st, k, shear).squaredNorm());
+    return std::sqrt(u2);
+  }
+  // The largest row norm of a (its unit), 0 for no rows.
+  static double largest_row(const Vec3Array& a) {
+    return a.rows() ? std::sqrt(a.rowwise().squaredNorm().maxCoeff()) : 0.0;
+  }
   PairMotion motion_of(const ParticleState& st, const Vec3Array& acc, const ContactPair& p, double sh) const {
     double dx = st.pos(p.i, 0) - st.pos(p.j, 0), dy = st.pos(p.i, 1) - st.pos(p.j, 1);
     double dvy = st.vel(p.i, 1) - st.vel(p.j, 1);
@@ -400,24 +417,12 @@ class Engine final : public Simulation {
   double predicted_onset(double t, double h) const {
     const ParticleState& st = *target_.st;
     const double sh = box_.offset(t), shear = frame_.shear_rate();
-    // Most pairs are passed over from their positions alone: |V0| ≤ 2 u_max + shear |R0| (u relative to the shear
-    // flow) and |A0| ≤ 2 a_max bound what the test below allows, with room for rounding, so a pair skipped here
-    // is one it skips too.
-    double u_max = 0.0, a_max = 0.0;  // m s^-1, m s^-2
-    for (Eigen::Index k = 0; k < st.size(); ++k) {
-      u_max = std::max(u_max, drift(st, k, shear).squaredNorm());
-      a_max = std::max(a_max, acc1_.row(k).squaredNorm());
-    }
-    const double closing = 1.05 * (2.0 * std::sqrt(u_max) * h + std::sqrt(a_max) * h * h);  // m
-    const double kept = std::max(0.0, 1.0 - 1.05 * shear * h);
+    // Most pairs are passed over from their positions alone: the test below is GapTest's closing over h without
+    // its Ω terms and with safety 1, so FarBound's bound of it applies.
+    const FarBound far(GapTest{h, 0.0}, fastest_drift(st, shear), largest_row(acc1_), 0.0, shear, 1.0);
     double earliest = std::numeric_limits<double>::infinity();
     for (const auto& p : *target_.pairs) {
-      if (p.active) continue;
-      double dx = st.pos(p.i, 0) - st.pos(p.j, 0), dy = st.pos(p.i, 1) - st.pos(p.j, 1), dvy = 0.0;
-      box_.nearest(sh, dx, dy, dvy);
-      const double dz = st.pos(p.i, 2) - st.pos(p.j, 2), reach = st.radius(p.i) + st.radius(p.j);
-      const double within = (1.0 + 1e-9) * reach + closing;
-      if ((dx * dx + dy * dy + dz * dz) * kept * kept > within * within) continue;
+      if (p.active || far.holds(separation_sq(st, p, sh), st.radius(p.i) + st.radius(p.j), 0.0)) continue;
       const PairMotion m = motion_of(st, acc1_, p, sh);
       const double horizon = std::min(h, earliest);
       if (m.r0.norm() - m.reach > m.v0.norm() * horizon + 0.5 * m.a0.norm() * horizon * horizon) continue;
@@ -504,18 +509,6 @@ class Engine final : public Simulation {
     frame_.add_acceleration(st_.pos, st_.vel, base_acc_);
   }
 
-  // The gap test's bound from separations alone, over the largest speed relative to the shear flow, acceleration
-  // without contacts and jerk of gravity's expansion among the particles.
-  FarBound far_bound(const GapTest& test, double shear) const {
-    double u2 = 0.0, a2 = 0.0, j2 = 0.0;  // m² s^-2, m² s^-4, m² s^-6
-    for (Eigen::Index k = 0; k < st_.size(); ++k) {
-      u2 = std::max(u2, drift(st_, k, shear).squaredNorm());
-      a2 = std::max(a2, base_acc_.row(k).squaredNorm());
-      j2 = std::max(j2, forcing_rate_.row(k).squaredNorm());
-    }
-    return FarBound(test, std::sqrt(u2), std::sqrt(a2), std::sqrt(j2), shear);
-  }
-
   // busy_: the particles that may touch another within H (gap_test.hpp), also after their contacts
   // changed their velocities by up to dv. fastest_free_: the largest speed of a free particle relative to the
   // shear flow.
@@ -529,7 +522,10 @@ class Engine final : public Simulation {
     own_closing_.resize(pairs.size());
     contact_speed_.resize(pairs.size());
     separation_sq_.resize(pairs.size());
-    const FarBound far = far_bound(test, shear);
+    // The gap test's bound from separations alone: the largest speed relative to the shear flow, acceleration
+    // without contacts and jerk of gravity's expansion among the particles.
+    const FarBound far(test, fastest_drift(st_, shear), largest_row(base_acc_), largest_row(forcing_rate_), shear,
+                       GapTest::safety);
     auto exact = [&](std::size_t k) {
       const auto& p = pairs[k];
       const PairMotion m = motion_of(st_, base_acc_, p, sh);
@@ -542,10 +538,7 @@ class Engine final : public Simulation {
     // Most pairs are passed over from their separation alone (far_bound); the others get the exact test.
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       const auto& p = pairs[k];
-      double dx = st_.pos(p.i, 0) - st_.pos(p.j, 0), dy = st_.pos(p.i, 1) - st_.pos(p.j, 1), dvy = 0.0;
-      box_.nearest(sh, dx, dy, dvy);
-      const double dz = st_.pos(p.i, 2) - st_.pos(p.j, 2);
-      separation_sq_[k] = dx * dx + dy * dy + dz * dz;
+      separation_sq_[k] = separation_sq(st_, p, sh);
       if (!p.active && far.holds(separation_sq_[k], st_.radius(p.i) + st_.radius(p.j), 0.0)) {
         gap_[k] = std::numeric_limits<double>::quiet_NaN();  // not evaluated: far
         continue;
@@ -685,11 +678,8 @@ class Engine final : public Simulation {
     g.pair_of.clear();
     for (std::size_t k = 0; k < g.candidates.size(); ++k) {
       const auto& p = g.candidates[k];
-      double dx = g.st.pos(p.i, 0) - g.st.pos(p.j, 0), dy = g.st.pos(p.i, 1) - g.st.pos(p.j, 1), dvy = 0.0;
-      box_.nearest(sh, dx, dy, dvy);
-      const double dz = g.st.pos(p.i, 2) - g.st.pos(p.j, 2);
       const double reach = g.st.radius(p.i) + g.st.radius(p.j) + inner_skin_;
-      if (p.active || p.pending || dx * dx + dy * dy + dz * dz < reach * reach) {
+      if (p.active || p.pending || separation_sq(g.st, p, sh) < reach * reach) {
         g.pairs.push_back(p);
         g.pair_of.push_back(k);
       }
