@@ -30,6 +30,12 @@ struct ImpactEvent {
   double speed;  // m s^-1
 };
 
+// A listed pair found overlapping: its place in the list and nearest-image separation (m) and dvy (m s^-1), d² (m²).
+struct Overlap {
+  std::size_t k;
+  double dx, dy, dz, dvy, d2;
+};
+
 struct ContactWork {
   std::int64_t pair_evaluations = 0;
   std::int64_t onsets = 0;
@@ -45,6 +51,8 @@ struct ContactWork {
   std::int64_t deep_onsets = 0;
   std::vector<std::size_t>* new_pending = nullptr;  // receives pairs that become pending
   std::vector<ImpactEvent>* impacts = nullptr;      // receives the onsets
+  std::vector<Overlap>* overlaps = nullptr;  // scratch, kept by the caller (none: allocated per call)
+  std::vector<double>* committed_d2 = nullptr;  // receives every listed pair's d² (m²) at a piece start
 };
 
 // Time s ∈ (0, h] at which two spheres on R(s) = R0 + V0 s + A0 s²/2 first touch (|R| = reach),
@@ -68,12 +76,15 @@ inline double first_touch(const Vec3& r0, const Vec3& v0, const Vec3& a0, double
   return std::numeric_limits<double>::infinity();
 }
 
-template <class Restitution, class Friction>
-void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
-                        const Vec3Array& vel, const Vec3Array& spin, const ShearingBox& box, double s,
-                        double frame_spin, double omega0_sq, const Restitution& restitution, const Friction& friction,
-                        Stage stage, Vec3Array& acc, Vec3Array& dspin, ContactWork& work) {
-  work.pair_evaluations += static_cast<std::int64_t>(pairs.size());
+// The overlapping pairs of the list, in list order, into `overlaps`; at a piece start (commit) the others end
+// their contacts. Branch-free, so that the many listed pairs that do not touch cost no mispredicted jumps.
+inline void find_overlaps(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
+                          const Vec3Array& vel, const ShearingBox& box, double s, Stage stage,
+                          std::vector<Overlap>& overlaps, std::vector<double>* committed_d2) {
+  overlaps.resize(pairs.size());
+  const bool record = stage == Stage::commit && committed_d2;
+  if (record) committed_d2->resize(pairs.size());
+  std::size_t found = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     auto& p = pairs[k];
     const auto i = p.i, j = p.j;
@@ -82,10 +93,33 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
     box.nearest(s, dx, dy, dvy);
     const double reach = st.radius(i) + st.radius(j);
     const double d2 = dx * dx + dy * dy + dz * dz;
-    if (d2 >= reach * reach) {
-      if (stage == Stage::commit) p.active = p.pending = false;
-      continue;
+    const bool touching = d2 < reach * reach;
+    if (record) (*committed_d2)[k] = d2;
+    if (stage == Stage::commit) {
+      p.active = p.active && touching;
+      p.pending = p.pending && touching;
     }
+    overlaps[found] = {k, dx, dy, dz, dvy, d2};
+    found += touching;
+  }
+  overlaps.resize(found);
+}
+
+template <class Restitution, class Friction>
+void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
+                        const Vec3Array& vel, const Vec3Array& spin, const ShearingBox& box, double s,
+                        double frame_spin, double omega0_sq, const Restitution& restitution, const Friction& friction,
+                        Stage stage, Vec3Array& acc, Vec3Array& dspin, ContactWork& work) {
+  work.pair_evaluations += static_cast<std::int64_t>(pairs.size());
+  std::vector<Overlap> own;
+  std::vector<Overlap>& overlaps = work.overlaps ? *work.overlaps : own;
+  find_overlaps(pairs, st, pos, vel, box, s, stage, overlaps, work.committed_d2);
+  for (const Overlap& o : overlaps) {
+    const std::size_t k = o.k;
+    auto& p = pairs[k];
+    const auto i = p.i, j = p.j;
+    const double dx = o.dx, dy = o.dy, dz = o.dz, dvy = o.dvy, d2 = o.d2;
+    const double reach = st.radius(i) + st.radius(j);
     const double d = std::sqrt(d2), inv_d = 1.0 / d;
     const double xi = reach - d;
     const Vec3 c(dx * inv_d, dy * inv_d, dz * inv_d);  // from j to i

@@ -239,6 +239,8 @@ class Engine final : public Simulation {
     work.new_pending = &new_pending_;
     work.impacts = &impact_log_;
     work.step = setup_.dt;
+    work.overlaps = &overlaps_;
+    work.committed_d2 = &committed_d2_;
     add_contact_forces(*target_.pairs, *target_.st, p, v, w, box_, box_.offset(t), frame_.frame_spin(), omega0_sq_,
                        restitution_, friction_, stage, acc, dw_, work);
     counters_.contact_pair_evaluations += work.pair_evaluations;
@@ -417,12 +419,15 @@ class Engine final : public Simulation {
   double predicted_onset(double t, double h) const {
     const ParticleState& st = *target_.st;
     const double sh = box_.offset(t), shear = frame_.shear_rate();
-    // Most pairs are passed over from their positions alone: the test below is GapTest's closing over h without
-    // its Ω terms and with safety 1, so FarBound's bound of it applies.
+    // Most pairs are passed over from their separations alone (their d² from this piece's first stage, which rk4
+    // evaluated just before): the test below is GapTest's closing over h without its Ω terms and with safety 1,
+    // so FarBound's bound of it applies.
     const FarBound far(GapTest{h, 0.0}, fastest_drift(st, shear), largest_row(acc1_), 0.0, shear, 1.0);
     double earliest = std::numeric_limits<double>::infinity();
-    for (const auto& p : *target_.pairs) {
-      if (p.active || far.holds(separation_sq(st, p, sh), st.radius(p.i) + st.radius(p.j), 0.0)) continue;
+    const auto& pairs = *target_.pairs;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      const auto& p = pairs[k];
+      if (p.active || far.holds(committed_d2_[k], st.radius(p.i) + st.radius(p.j), 0.0)) continue;
       const PairMotion m = motion_of(st, acc1_, p, sh);
       const double horizon = std::min(h, earliest);
       if (m.r0.norm() - m.reach > m.v0.norm() * horizon + 0.5 * m.a0.norm() * horizon * horizon) continue;
@@ -837,6 +842,8 @@ class Engine final : public Simulation {
   Vec3Array ps_, vs_, ws_, acc1_, acc_, dw_, dw1_, sum_v_, sum_a_, sum_w_;  // RK4 stage buffers, allocated once
   std::vector<std::size_t> new_pending_;  // neighbour-list pairs first met in the current trial stages
   std::vector<ImpactEvent> impact_log_;   // onsets since the last drain_impacts()
+  std::vector<Overlap> overlaps_;         // add_contact_forces' scratch
+  std::vector<double> committed_d2_;      // m², each target pair's d² at the last piece start
   StepTarget target_ = whole_target();
   // Fast mode's scratch, allocated once and resized per step.
   BusyGroup group_;

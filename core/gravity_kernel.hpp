@@ -72,11 +72,23 @@ struct PairConstants {
         sh(static_cast<Real>(s)), rg2(static_cast<Real>(r_grav * r_grav)), G(static_cast<Real>(units::G)) {}
 };
 
-// Sums row i against the rows of runs (begin, end pairs, ascending) above i: each pair once, from its lower row.
-// Returns the number of pairs examined.
-template <bool WithJerk, class Real>
-std::int64_t sum_row(GravitySoa<Real>& g, const PairConstants<Real>& c, std::size_t i, const std::size_t* runs,
-                     std::size_t run_count) {
+// Which x image a run's rows are seen through: found per pair (any), or known for the whole run, which spares
+// the loop its comparisons in x: none, or j's image at x_j − L (left).
+enum class XImage { any, none, left };
+
+// Row i's constants and its sums over the rows of its runs.
+template <class Real>
+struct RowSum {
+  Real xi, yi, zi, vxi, vyi, vzi, mi, ri;
+  Real ax = 0, ay = 0, az = 0, jx = 0, jy = 0, jz = 0;
+  RowSum(const GravitySoa<Real>& g, std::size_t i)
+      : xi(g.x[i]), yi(g.y[i]), zi(g.z[i]), vxi(g.vx[i]), vyi(g.vy[i]), vzi(g.vz[i]), mi(g.m[i]), ri(g.r[i]) {}
+};
+
+// Adds the pairs (i, j), j in [begin, end), to row i's sums and to the rows j.
+template <bool WithJerk, XImage Image, class Real>
+void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& row, std::size_t begin,
+             std::size_t end) {
   const Real L = c.L, half = c.half, shear = c.shear, sh = c.sh, rg2 = c.rg2, G = c.G;
   const Real* x = g.x.data();
   const Real* y = g.y.data();
@@ -92,55 +104,81 @@ std::int64_t sum_row(GravitySoa<Real>& g, const PairConstants<Real>& c, std::siz
   Real* jx = g.jx.data();
   Real* jy = g.jy.data();
   Real* jz = g.jz.data();
-  const Real xi = x[i], yi = y[i], zi = z[i], vxi = vx[i], vyi = vy[i], vzi = vz[i], mi = m[i], ri = r[i];
-  Real sax = 0, say = 0, saz = 0, sjx = 0, sjy = 0, sjz = 0;
+  const Real xi = row.xi, yi = row.yi, zi = row.zi, vxi = row.vxi, vyi = row.vyi, vzi = row.vzi, mi = row.mi,
+             ri = row.ri;
+  Real sax = row.ax, say = row.ay, saz = row.az, sjx = row.jx, sjy = row.jy, sjz = row.jz;
+#pragma omp simd reduction(+ : sax, say, saz, sjx, sjy, sjz)
+  for (std::size_t j = begin; j < end; ++j) {
+    Real dx = xi - x[j], dy = yi - y[j], dvy = vyi - vy[j];
+    const Real dz = zi - z[j], dvx = vxi - vx[j], dvz = vzi - vz[j];
+    if constexpr (Image == XImage::any) {
+      ShearingBox::nearest(L, half, sh, shear, dx, dy, dvy);
+    } else {
+      if constexpr (Image == XImage::left) {  // nearest()'s steps with n = −1, so the same bits
+        dx += L;
+        dy -= sh;
+        dvy -= shear;
+      }
+      dy -= L * (static_cast<Real>(dy > half) - static_cast<Real>(dy < -half));
+    }
+    const Real r2 = dx * dx + dy * dy + dz * dz;
+    const Real reach = ri + r[j];
+    const bool inside = r2 < reach * reach;
+    // Inside the sphere the force goes as R/reach³: the distance is taken as max(r, reach), so one square
+    // root and one division serve both cases (and the jerk's 1/r²).
+    const Real inv = Real(1) / std::max(std::sqrt(r2), reach);
+    const Real inv_r3 = inv * inv * inv;
+    const Real w = r2 < rg2 ? G * inv_r3 : Real(0);
+    // a_i = −G m_j R_ij/r³, a_j = +G m_i R_ij/r³ (R_ij = R_i − R_j)
+    const Real wi = -w * m[j], wj = w * mi;
+    sax += wi * dx;
+    say += wi * dy;
+    saz += wi * dz;
+    ax[j] += wj * dx;
+    ay[j] += wj * dy;
+    az[j] += wj * dz;
+    if constexpr (WithJerk) {
+      // eq. (A.5): d/dt (R/r³) = (V − 3 (R·V) R / r²)/r³; inside the sphere the force is linear in R.
+      const Real radial = inside ? Real(0) : Real(3) * (dx * dvx + dy * dvy + dz * dvz) * (inv * inv);
+      const Real ex = dvx - radial * dx, ey = dvy - radial * dy, ez = dvz - radial * dz;
+      sjx += wi * ex;
+      sjy += wi * ey;
+      sjz += wi * ez;
+      jx[j] += wj * ex;
+      jy[j] += wj * ey;
+      jz[j] += wj * ez;
+    }
+  }
+  row.ax = sax, row.ay = say, row.az = saz, row.jx = sjx, row.jy = sjy, row.jz = sjz;
+}
+
+// Row i's sums into its own rows.
+template <bool WithJerk, class Real>
+void finish_row(GravitySoa<Real>& g, const RowSum<Real>& row, std::size_t i) {
+  g.ax[i] += row.ax;
+  g.ay[i] += row.ay;
+  g.az[i] += row.az;
+  if constexpr (WithJerk) {
+    g.jx[i] += row.jx;
+    g.jy[i] += row.jy;
+    g.jz[i] += row.jz;
+  }
+}
+
+// Sums row i against the rows of runs (begin, end pairs, ascending) above i: each pair once, from its lower row.
+// Returns the number of pairs examined.
+template <bool WithJerk, class Real>
+std::int64_t sum_row(GravitySoa<Real>& g, const PairConstants<Real>& c, std::size_t i, const std::size_t* runs,
+                     std::size_t run_count) {
+  RowSum<Real> row(g, i);
   std::int64_t examined = 0;
   for (std::size_t k = 0; k < run_count; ++k) {
     const std::size_t run_begin = std::max(runs[2 * k], i + 1), run_end = runs[2 * k + 1];
     if (run_begin >= run_end) continue;
     examined += static_cast<std::int64_t>(run_end - run_begin);
-#pragma omp simd reduction(+ : sax, say, saz, sjx, sjy, sjz)
-    for (std::size_t j = run_begin; j < run_end; ++j) {
-      Real dx = xi - x[j], dy = yi - y[j], dvy = vyi - vy[j];
-      const Real dz = zi - z[j], dvx = vxi - vx[j], dvz = vzi - vz[j];
-      ShearingBox::nearest(L, half, sh, shear, dx, dy, dvy);
-      const Real r2 = dx * dx + dy * dy + dz * dz;
-      const Real reach = ri + r[j];
-      const bool inside = r2 < reach * reach;
-      // Inside the sphere the force goes as R/reach³: the distance is taken as max(r, reach), so one square
-      // root and one division serve both cases (and the jerk's 1/r²).
-      const Real inv = Real(1) / std::max(std::sqrt(r2), reach);
-      const Real inv_r3 = inv * inv * inv;
-      const Real w = r2 < rg2 ? G * inv_r3 : Real(0);
-      // a_i = −G m_j R_ij/r³, a_j = +G m_i R_ij/r³ (R_ij = R_i − R_j)
-      const Real wi = -w * m[j], wj = w * mi;
-      sax += wi * dx;
-      say += wi * dy;
-      saz += wi * dz;
-      ax[j] += wj * dx;
-      ay[j] += wj * dy;
-      az[j] += wj * dz;
-      if constexpr (WithJerk) {
-        // eq. (A.5): d/dt (R/r³) = (V − 3 (R·V) R / r²)/r³; inside the sphere the force is linear in R.
-        const Real radial = inside ? Real(0) : Real(3) * (dx * dvx + dy * dvy + dz * dvz) * (inv * inv);
-        const Real ex = dvx - radial * dx, ey = dvy - radial * dy, ez = dvz - radial * dz;
-        sjx += wi * ex;
-        sjy += wi * ey;
-        sjz += wi * ez;
-        jx[j] += wj * ex;
-        jy[j] += wj * ey;
-        jz[j] += wj * ez;
-      }
-    }
+    sum_run<WithJerk, XImage::any>(g, c, row, run_begin, run_end);
   }
-  ax[i] += sax;
-  ay[i] += say;
-  az[i] += saz;
-  if constexpr (WithJerk) {
-    jx[i] += sjx;
-    jy[i] += sjy;
-    jz[i] += sjz;
-  }
+  finish_row<WithJerk>(g, row, i);
   return examined;
 }
 
@@ -158,8 +196,14 @@ std::int64_t sorted_x_pairs(GravitySoa<Real>& g, const PairConstants<Real>& c, d
     near_end = std::max(near_end, i + 1);
     while (near_end < n && x[near_end] - x[i] <= reach_x) ++near_end;
     while (image_start < n && x[image_start] - x[i] < c.L - reach_x) ++image_start;
-    const std::size_t runs[4] = {i + 1, near_end, std::max(near_end, image_start), n};
-    examined += sum_row<WithJerk>(g, c, i, runs, 2);
+    // Partners within R_grav of x_i directly (x_j − x_i ≤ R_grav < L/2) or through the image at x_j − L
+    // (x_j − x_i ≥ L − R_grav > L/2): each run's x image is known.
+    const std::size_t image_begin = std::max(near_end, image_start);
+    RowSum<Real> row(g, i);
+    sum_run<WithJerk, XImage::none>(g, c, row, i + 1, near_end);
+    sum_run<WithJerk, XImage::left>(g, c, row, image_begin, n);
+    finish_row<WithJerk>(g, row, i);
+    examined += static_cast<std::int64_t>((near_end - i - 1) + (n - image_begin));
   }
   return examined;
 }
