@@ -54,14 +54,29 @@ void arrange(const ParticleState& st, const ShearingBox& box, double r_grav, Gra
     ++strips.start[static_cast<std::size_t>(g.strip_of[i]) + 1];
   }
   for (std::size_t k = 0; k < count; ++k) strips.start[k + 1] += strips.start[k];
-  g.order.resize(n);
-  for (std::size_t i = 0; i < n; ++i) g.order[i] = static_cast<Eigen::Index>(i);
   const int axis = one_strip ? 0 : 1;  // within a strip
-  std::sort(g.order.begin(), g.order.end(), [&](Eigen::Index a, Eigen::Index b) {
+  auto before = [&](Eigen::Index a, Eigen::Index b) {
     const int sa = g.strip_of[static_cast<std::size_t>(a)], sb = g.strip_of[static_cast<std::size_t>(b)];
     if (sa != sb) return sa < sb;
     return st.pos(a, axis) < st.pos(b, axis) || (st.pos(a, axis) == st.pos(b, axis) && a < b);
-  });
+  };
+  // The keys are distinct, so any sort gives the one order. Over a gravity interval few particles change places:
+  // the last order, sorted by insertion, costs ~N where a full sort costs N log N (a new state: the full sort).
+  if (g.order.size() == n) {
+    std::size_t moves = 0;
+    const std::size_t affordable = 16 * n;
+    for (std::size_t k = 1; k < n && moves <= affordable; ++k) {
+      const Eigen::Index moving = g.order[k];
+      std::size_t at = k;
+      for (; at > 0 && before(moving, g.order[at - 1]); --at) g.order[at] = g.order[at - 1];
+      g.order[at] = moving;
+      moves += k - at;
+    }
+    if (moves <= affordable) return;
+  }
+  g.order.resize(n);
+  for (std::size_t i = 0; i < n; ++i) g.order[i] = static_cast<Eigen::Index>(i);
+  std::sort(g.order.begin(), g.order.end(), before);
 }
 
 template <class Real>
