@@ -20,6 +20,9 @@ namespace ringsim {
 template <class Real>
 struct GravitySoa {  // structure-of-arrays copy of the state for the pair loop
   std::vector<Real> x, y, z, vx, vy, vz, m, r, ax, ay, az, jx, jy, jz;
+  // One row's pairs, by partner row: separation, G/r³ (0 beyond R_grav), 1/r² of the jerk (0 inside the
+  // sphere), and the x image's term of the relative ẏ (runs whose image is found per pair).
+  std::vector<Real> pair_dx, pair_dy, pair_dz, pair_w, pair_q, pair_n;
 };
 
 // The pair loop's order (gravity_kernel.hpp). Where R_grav's circle is a small part of the box, strips in x of a
