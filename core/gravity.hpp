@@ -45,7 +45,7 @@ struct GravityScratch {
   std::vector<Eigen::Index> order;  // particle of each row (by strip, then ascending y; one strip: ascending x)
   std::vector<int> strip_of;        // strip of each particle
   GravityStrips strips;
-  std::vector<std::size_t> runs;    // the pair loop's runs of rows for one block of rows, as (begin, end) pairs
+  std::vector<std::size_t> runs;    // the pair loop's runs of rows for one block of rows: (begin, end, x image)
 };
 
 // Accelerations (m s^-2) and their time derivatives (m s^-3) at time t; jerk untouched when

@@ -31,22 +31,28 @@ constexpr std::size_t merge_gap = 16;
 // Consecutive rows of a strip that share one set of runs (the windows are found once per block).
 constexpr std::size_t block_rows = 8;
 
+// Which x image a run's rows are seen through: found per pair (any), or known for the whole run, which spares
+// the loop its comparisons in x: none, or j's image at x_j − L (left).
+enum class XImage { any, none, left };
+
 // The runs of rows of one strip, [begin, end), within a y window [centre − half_width, centre + half_width]
-// (periodic in y), appended to `runs` as (begin, end) pairs in ascending order, merged across gaps of up to
-// merge_gap rows: every row in a gap is farther than R_grav from the block, so the mask ignores it.
+// (periodic in y), appended to `runs` as (begin, end, x image) triples in ascending order, merged across gaps of
+// up to merge_gap rows between runs of one x image: every row in a gap is farther than R_grav from the block, so
+// the mask ignores it. `image`: the x image of every row of the strip seen from the block, or any.
 template <class Real>
 void add_window(const Real* y, std::size_t begin, std::size_t end, double centre, double half_width,
-                const ShearingBox& box, std::vector<std::size_t>& runs) {
+                const ShearingBox& box, XImage image, std::vector<std::size_t>& runs) {
+  const auto kind = static_cast<std::size_t>(image);
   auto run = [&](double lo, double hi) {
     const Real* first = std::lower_bound(y + begin, y + end, lo, [](Real v, double bound) { return v < bound; });
     const Real* last = std::upper_bound(first, y + end, hi, [](double bound, Real v) { return bound < v; });
     if (first == last) return;
     const auto b = static_cast<std::size_t>(first - y), e = static_cast<std::size_t>(last - y);
-    if (!runs.empty() && b <= runs.back() + merge_gap) {
-      runs.back() = e;
+    const std::size_t n = runs.size();
+    if (n && runs[n - 1] == kind && b <= runs[n - 2] + merge_gap) {
+      runs[n - 2] = e;
     } else {
-      runs.push_back(b);
-      runs.push_back(e);
+      runs.insert(runs.end(), {b, e, kind});
     }
   };
   if (2.0 * half_width >= box.L) return run(-box.L, box.L);
@@ -71,10 +77,6 @@ struct PairConstants {
       : L(static_cast<Real>(box.L)), half(static_cast<Real>(box.half)), shear(static_cast<Real>(box.shear_velocity)),
         sh(static_cast<Real>(s)), rg2(static_cast<Real>(r_grav * r_grav)), G(static_cast<Real>(units::G)) {}
 };
-
-// Which x image a run's rows are seen through: found per pair (any), or known for the whole run, which spares
-// the loop its comparisons in x: none, or j's image at x_j − L (left).
-enum class XImage { any, none, left };
 
 // Row i's constants and its sums over the rows of its runs.
 template <class Real>
@@ -188,18 +190,26 @@ void finish_row(GravitySoa<Real>& g, const RowSum<Real>& row, std::size_t i) {
   }
 }
 
-// Sums row i against the rows of runs (begin, end pairs, ascending) above i: each pair once, from its lower row.
-// Returns the number of pairs examined.
+// Sums row i against the rows of runs (add_window's triples, ascending) above i: each pair once, from its lower
+// row. Returns the number of pairs examined.
 template <bool WithJerk, class Real>
-std::int64_t sum_row(GravitySoa<Real>& g, const PairConstants<Real>& c, std::size_t i, const std::size_t* runs,
-                     std::size_t run_count) {
+std::int64_t sum_row(GravitySoa<Real>& g, const PairConstants<Real>& c, std::size_t i, const std::vector<std::size_t>& runs) {
   RowSum<Real> row(g, i);
   std::int64_t examined = 0;
-  for (std::size_t k = 0; k < run_count; ++k) {
-    const std::size_t run_begin = std::max(runs[2 * k], i + 1), run_end = runs[2 * k + 1];
+  for (std::size_t k = 0; k < runs.size(); k += 3) {
+    const std::size_t run_begin = std::max(runs[k], i + 1), run_end = runs[k + 1];
     if (run_begin >= run_end) continue;
     examined += static_cast<std::int64_t>(run_end - run_begin);
-    sum_run<WithJerk, XImage::any>(g, c, row, run_begin, run_end);
+    switch (static_cast<XImage>(runs[k + 2])) {
+      case XImage::none:
+        sum_run<WithJerk, XImage::none>(g, c, row, run_begin, run_end);
+        break;
+      case XImage::left:
+        sum_run<WithJerk, XImage::left>(g, c, row, run_begin, run_end);
+        break;
+      default:
+        sum_run<WithJerk, XImage::any>(g, c, row, run_begin, run_end);
+    }
   }
   finish_row<WithJerk>(g, row, i);
   return examined;
@@ -244,6 +254,7 @@ std::int64_t strip_pairs(GravitySoa<Real>& g, const PairConstants<Real>& c, cons
   const std::size_t count = strips.count();
   const std::size_t* start = strips.start.data();
   const double margin = 1e-9 * box.L;  // m: rounding of strip edges and of the Real copies stays inside the runs
+  const double image_room = 1e-6 * box.L;  // m, ≫ a float copy's rounding (3e-8 L)
   auto chord = [&](double distance) { return std::sqrt(std::max(0.0, r_grav * r_grav - distance * distance)); };
   auto edge = [&](std::size_t k) { return -box.half + static_cast<double>(k) * strips.width; };  // strip k's left
   std::int64_t examined = 0;
@@ -257,19 +268,27 @@ std::int64_t strip_pairs(GravitySoa<Real>& g, const PairConstants<Real>& c, cons
         x1 = std::max<double>(x1, x[i]);
       }
       const double centre = 0.5 * (y0 + y1), widening = 0.5 * (y1 - y0) + margin;
+      // A strip whose every row lies within L/2 in x of every row of the block is seen directly (none), one whose
+      // every row lies beyond L/2 to the right through the image (left); image_room covers the Real copies' rounding.
+      auto direct = [&](std::size_t k) {
+        return edge(k + 1) - x0 < box.half - image_room && x1 - edge(k) < box.half - image_room ? XImage::none
+                                                                                                : XImage::any;
+      };
+      auto through_image = [&](std::size_t k) { return edge(k) - x1 > box.half + image_room ? XImage::left : XImage::any; };
       runs.clear();
       std::size_t b = a;
       for (; b < count; ++b) {
         const double distance = b == a ? 0.0 : std::max(0.0, edge(b) - x1 - margin);
         if (distance > r_grav) break;
-        add_window(y, b == a ? block : start[b], start[b + 1], centre, chord(distance) + widening, box, runs);
+        add_window(y, b == a ? block : start[b], start[b + 1], centre, chord(distance) + widening, box, direct(b), runs);
       }
       auto image_distance = [&](std::size_t c) { return std::max(0.0, x0 + box.L - edge(c + 1) - margin); };
       std::size_t first_image = count;
       while (first_image > b && image_distance(first_image - 1) <= r_grav) --first_image;
       for (std::size_t c = first_image; c < count; ++c)
-        add_window(y, start[c], start[c + 1], centre - s, chord(image_distance(c)) + widening, box, runs);
-      for (std::size_t i = block; i < block_end; ++i) examined += sum_row<WithJerk>(g, c, i, runs.data(), runs.size() / 2);
+        add_window(y, start[c], start[c + 1], centre - s, chord(image_distance(c)) + widening, box, through_image(c),
+                   runs);
+      for (std::size_t i = block; i < block_end; ++i) examined += sum_row<WithJerk>(g, c, i, runs);
     }
   return examined;
 }
