@@ -30,7 +30,8 @@ struct ImpactEvent {
   double speed;  // m s^-1
 };
 
-// A listed pair found overlapping: its place in the list and nearest-image separation (m) and dvy (m s^-1), d² (m²).
+// A listed pair found overlapping: its place k in the list, its nearest-image separation dx, dy, dz (m), that
+// image's relative ẏ dvy (m s^-1) and d² (m²).
 struct Overlap {
   std::size_t k;
   double dx, dy, dz, dvy, d2;

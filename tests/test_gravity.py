@@ -192,6 +192,25 @@ def test_both_pair_orders_match_numpy_reference(side_over_r_grav):
     assert rel_error(jerk, ref_jerk) <= 1e-12
 
 
+@pytest.mark.parametrize("side_over_r_grav", [2.5, 3.5])
+def test_field_of_a_running_simulation_equals_a_fresh_ones(side_over_r_grav):
+    """Each refresh re-sorts the last refresh's row order by insertion (core/gravity.cpp) rather than from
+    scratch: after 0.07 orbits of motion, wraps and changed places, the field a running simulation computes is
+    bit for bit the one a new simulation computes from the same state (the rows' order is unique), in both
+    pair orders (one strip by x, strips by y)."""
+    scene = scene_for("identical")
+    scene = scene_for("identical", r_grav=scene.derived["L"] / side_over_r_grav)
+    running = Simulation(scene)
+    first_order = np.lexsort((running.positions[:, 1], running.positions[:, 0]))
+    running.advance(2 * STEPS_BEFORE)
+    later_order = np.lexsort((running.positions[:, 1], running.positions[:, 0]))
+    assert (first_order != later_order).sum() > 10  # particles did change places in x
+    fresh = Simulation(scene)
+    fresh.restore(running.checkpoint())  # the state and its time (the images' shear offset)
+    for got, want in zip(running.gravity_field(), fresh.gravity_field(), strict=True):
+        np.testing.assert_array_equal(got, want)
+
+
 # ----------------------------------------------------------------------------------------------------
 # 2. Jerk against finite differences of the force
 # ----------------------------------------------------------------------------------------------------
