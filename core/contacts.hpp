@@ -77,12 +77,13 @@ inline double first_touch(const Vec3& r0, const Vec3& v0, const Vec3& a0, double
   return std::numeric_limits<double>::infinity();
 }
 
-// The overlapping pairs of the list, in list order, into `overlaps`; at a piece start (commit) the others end
-// their contacts. Branch-free, so that the many listed pairs that do not touch cost no mispredicted jumps.
-inline void find_overlaps(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
-                          const Vec3Array& vel, const ShearingBox& box, double s, Stage stage,
-                          std::vector<Overlap>& overlaps, std::vector<double>* committed_d2) {
-  overlaps.resize(pairs.size());
+// The overlapping pairs of the list, in list order, into the first entries of `overlaps` (returns how many); at
+// a piece start (commit) the others end their contacts. Branch-free, so that the many listed pairs that do not
+// touch cost no mispredicted jumps.
+inline std::size_t find_overlaps(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
+                                 const Vec3Array& vel, const ShearingBox& box, double s, Stage stage,
+                                 std::vector<Overlap>& overlaps, std::vector<double>* committed_d2) {
+  if (overlaps.size() < pairs.size()) overlaps.resize(pairs.size());  // never shrunk: no refilling
   const bool record = stage == Stage::commit && committed_d2;
   if (record) committed_d2->resize(pairs.size());
   std::size_t found = 0;
@@ -103,7 +104,7 @@ inline void find_overlaps(std::vector<ContactPair>& pairs, const ParticleState& 
     overlaps[found] = {k, dx, dy, dz, dvy, d2};
     found += touching;
   }
-  overlaps.resize(found);
+  return found;
 }
 
 template <class Restitution, class Friction>
@@ -114,8 +115,9 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
   work.pair_evaluations += static_cast<std::int64_t>(pairs.size());
   std::vector<Overlap> own;
   std::vector<Overlap>& overlaps = work.overlaps ? *work.overlaps : own;
-  find_overlaps(pairs, st, pos, vel, box, s, stage, overlaps, work.committed_d2);
-  for (const Overlap& o : overlaps) {
+  const std::size_t found = find_overlaps(pairs, st, pos, vel, box, s, stage, overlaps, work.committed_d2);
+  for (std::size_t n = 0; n < found; ++n) {
+    const Overlap& o = overlaps[n];
     const std::size_t k = o.k;
     auto& p = pairs[k];
     const auto i = p.i, j = p.j;
