@@ -523,6 +523,7 @@ class Engine final : public Simulation {
     const double sh = box_.offset(t0), omega0 = setup_.omega0, shear = frame_.shear_rate();
     const GapTest test{horizon, Frame::rotating ? setup_.omega : 0.0};
     touch_.assign(pairs.size(), 0);
+    touching_.clear();
     gap_.resize(pairs.size());
     own_closing_.resize(pairs.size());
     contact_speed_.resize(pairs.size());
@@ -550,20 +551,21 @@ class Engine final : public Simulation {
       }
       exact(k);
       touch_[k] = p.active || test.may_touch(gap_[k], own_closing_[k], 0.0);
+      if (touch_[k]) touching_.push_back(k);
     }
     // A contact changes i's velocity by at most 2 m_j/(m_i + m_j) times its relative speed; what j gains
     // from its other contacts may pass on to i once more (a longer chain is caught by unforeseen_touches).
     auto share = [&](std::uint32_t i, std::uint32_t j) { return 2.0 * st_.mass(j) / (st_.mass(i) + st_.mass(j)); };
     direct_dv_.assign(n, 0.0);
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      if (!touch_[k]) continue;
+    busy_.assign(n, 0);
+    for (const std::size_t k : touching_) {
       const auto i = pairs[k].i, j = pairs[k].j;
       direct_dv_[i] += share(i, j) * contact_speed_[k];
       direct_dv_[j] += share(j, i) * contact_speed_[k];
+      busy_[i] = busy_[j] = 1;
     }
     dv_ = direct_dv_;
-    for (std::size_t k = 0; k < pairs.size(); ++k) {
-      if (!touch_[k]) continue;
+    for (const std::size_t k : touching_) {
       const auto i = pairs[k].i, j = pairs[k].j;
       dv_[i] += share(i, j) * std::max(0.0, direct_dv_[j] - share(j, i) * contact_speed_[k]);
       dv_[j] += share(j, i) * std::max(0.0, direct_dv_[i] - share(i, j) * contact_speed_[k]);
@@ -577,10 +579,8 @@ class Engine final : public Simulation {
         exact(k);
       }
       touch_[k] = test.may_touch(gap_[k], own_closing_[k], dv);
+      if (touch_[k]) busy_[p.i] = busy_[p.j] = 1;
     }
-    busy_.assign(n, 0);
-    for (std::size_t k = 0; k < pairs.size(); ++k)
-      if (touch_[k]) busy_[pairs[k].i] = busy_[pairs[k].j] = 1;
     fastest_free_ = 0.0;
     for (std::size_t i = 0; i < n; ++i) {
       if (busy_[i]) continue;
@@ -848,6 +848,7 @@ class Engine final : public Simulation {
   // Fast mode's scratch, allocated once and resized per step.
   BusyGroup group_;
   std::vector<std::uint8_t> busy_, touch_;
+  std::vector<std::size_t> touching_;                        // the listed pairs the gap test's first pass keeps
   std::vector<std::uint32_t> local_;                         // row of each busy particle in the group
   std::vector<double> gap_, own_closing_, contact_speed_;    // m, m, m s^-1 per listed pair (gap NaN: not evaluated)
   std::vector<double> separation_sq_;                        // m², per listed pair
