@@ -44,6 +44,7 @@ void NeighbourList::rebuild(const ParticleState& st, const ShearingBox& box, dou
       head[c] = static_cast<int>(i);
     }
     for (Eigen::Index i = 0; i < n; ++i) {
+      const std::size_t first = fresh.size();  // i's pairs, (i, j > i): sorted by j below, the list stays sorted
       const int cx = index(st.pos(i, 0));
       const double yi = st.pos(i, 1);
       for (int ox = -1; ox <= 1; ++ox) {
@@ -64,10 +65,11 @@ void NeighbourList::rebuild(const ParticleState& st, const ShearingBox& box, dou
             if (j > i) consider(i, j);
         }
       }
+      std::sort(fresh.begin() + static_cast<std::ptrdiff_t>(first), fresh.end(),
+                [](const auto& a, const auto& b) { return a.j < b.j; });
     }
   }
-  std::sort(fresh.begin(), fresh.end(), [](const auto& a, const auto& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
-  // With only three cells a row, the shifted y range of a boundary column can meet a cell twice.
+  // Sorted by (i, j) either way. With only three cells a row, the shifted y range of a boundary column can meet a cell twice.
   fresh.erase(std::unique(fresh.begin(), fresh.end(), [](const auto& a, const auto& b) { return a.i == b.i && a.j == b.j; }),
               fresh.end());
 
