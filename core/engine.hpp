@@ -727,22 +727,21 @@ class Engine final : public Simulation {
 
   // Pairs left out of the group that overlap at the end of the step: the gap test missed them. They become
   // part of the group (and their particles busy) for a redo of the step.
+  // Every particle's end position is put in free_pos_ first (the group's rows too: commit_group writes them the
+  // same, and a redo recomputes free_pos_), so the loop needs no branch on which particles are busy.
   int unforeseen_touches(double t_end) {
     int found = 0;
     const auto& g = group_;
-    auto end_pos = [&](std::uint32_t i) -> Vec3 {
-      if (busy_[i]) return g.st.pos.row(local_[i]).transpose();
-      return free_pos_.row(i).transpose();
-    };
+    for (Eigen::Index k = 0; k < g.st.size(); ++k)
+      free_pos_.row(g.members[static_cast<std::size_t>(k)]) = g.st.pos.row(k);
     const double s_end = box_.offset(t_end);
     const auto& pairs = neighbours_.pairs;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
       if (touch_[k]) continue;
       const auto& p = pairs[k];
-      const Vec3 a = end_pos(p.i), b = end_pos(p.j);
-      double dx = a.x() - b.x(), dy = a.y() - b.y(), dvy = 0.0;
+      double dx = free_pos_(p.i, 0) - free_pos_(p.j, 0), dy = free_pos_(p.i, 1) - free_pos_(p.j, 1), dvy = 0.0;
       box_.nearest(s_end, dx, dy, dvy);
-      const double dz = a.z() - b.z(), reach = st_.radius(p.i) + st_.radius(p.j);
+      const double dz = free_pos_(p.i, 2) - free_pos_(p.j, 2), reach = st_.radius(p.i) + st_.radius(p.j);
       if (dx * dx + dy * dy + dz * dz < reach * reach) {
         touch_[k] = 1;
         busy_[p.i] = busy_[p.j] = 1;
