@@ -28,11 +28,16 @@ struct ShearingBox {
   // outside the box within an RK4 step.
   template <class Real>
   static inline void nearest(Real L, Real half, Real s, Real shear_velocity, Real& dx, Real& dy, Real& dvy) {
+    dvy += nearest_image(L, half, s, dx, dy) * shear_velocity;
+  }
+  // nearest()'s separation part; returns the x image n (−1, 0 or 1), whose relative ẏ is n (3/2)ΩL.
+  template <class Real>
+  static inline Real nearest_image(Real L, Real half, Real s, Real& dx, Real& dy) {
     const Real n = static_cast<Real>(dx > half) - static_cast<Real>(dx < -half);
     dx -= n * L;
     dy += n * s;
-    dvy += n * shear_velocity;
     dy -= L * (static_cast<Real>(dy > half) - static_cast<Real>(dy < -half));
+    return n;
   }
   void nearest(double s, double& dx, double& dy, double& dvy) const {
     nearest(L, half, s, shear_velocity, dx, dy, dvy);

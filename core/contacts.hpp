@@ -30,11 +30,12 @@ struct ImpactEvent {
   double speed;  // m s^-1
 };
 
-// A listed pair found overlapping: its place k in the list, its nearest-image separation dx, dy, dz (m), that
-// image's relative ẏ dvy (m s^-1) and d² (m²).
+// A listed pair found overlapping: its place k in the list, its x image n (nearest_image), its nearest-image
+// separation dx, dy, dz (m) and d² (m²).
 struct Overlap {
-  std::size_t k;
-  double dx, dy, dz, dvy, d2;
+  std::uint32_t k;
+  float n;
+  double dx, dy, dz, d2;
 };
 
 struct ContactWork {
@@ -81,7 +82,7 @@ inline double first_touch(const Vec3& r0, const Vec3& v0, const Vec3& a0, double
 // a piece start (commit) the others end their contacts. Branch-free, so that the many listed pairs that do not
 // touch cost no mispredicted jumps.
 inline std::size_t find_overlaps(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
-                                 const Vec3Array& vel, const ShearingBox& box, double s, Stage stage,
+                                 const ShearingBox& box, double s, Stage stage,
                                  std::vector<Overlap>& overlaps, std::vector<double>* committed_d2) {
   if (overlaps.size() < pairs.size()) overlaps.resize(pairs.size());  // never shrunk: no refilling
   const bool record = stage == Stage::commit && committed_d2;
@@ -90,9 +91,9 @@ inline std::size_t find_overlaps(std::vector<ContactPair>& pairs, const Particle
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     auto& p = pairs[k];
     const auto i = p.i, j = p.j;
-    double dx = pos(i, 0) - pos(j, 0), dy = pos(i, 1) - pos(j, 1), dvy = vel(i, 1) - vel(j, 1);
+    double dx = pos(i, 0) - pos(j, 0), dy = pos(i, 1) - pos(j, 1);
     const double dz = pos(i, 2) - pos(j, 2);
-    box.nearest(s, dx, dy, dvy);
+    const double n = ShearingBox::nearest_image(box.L, box.half, s, dx, dy);
     const double reach = st.radius(i) + st.radius(j);
     const double d2 = dx * dx + dy * dy + dz * dz;
     const bool touching = d2 < reach * reach;
@@ -101,7 +102,7 @@ inline std::size_t find_overlaps(std::vector<ContactPair>& pairs, const Particle
       p.active = p.active && touching;
       p.pending = p.pending && touching;
     }
-    overlaps[found] = {k, dx, dy, dz, dvy, d2};
+    overlaps[found] = {static_cast<std::uint32_t>(k), static_cast<float>(n), dx, dy, dz, d2};
     found += touching;
   }
   return found;
@@ -115,13 +116,14 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
   work.pair_evaluations += static_cast<std::int64_t>(pairs.size());
   std::vector<Overlap> own;
   std::vector<Overlap>& overlaps = work.overlaps ? *work.overlaps : own;
-  const std::size_t found = find_overlaps(pairs, st, pos, vel, box, s, stage, overlaps, work.committed_d2);
+  const std::size_t found = find_overlaps(pairs, st, pos, box, s, stage, overlaps, work.committed_d2);
   for (std::size_t n = 0; n < found; ++n) {
     const Overlap& o = overlaps[n];
     const std::size_t k = o.k;
     auto& p = pairs[k];
     const auto i = p.i, j = p.j;
-    const double dx = o.dx, dy = o.dy, dz = o.dz, dvy = o.dvy, d2 = o.d2;
+    const double dx = o.dx, dy = o.dy, dz = o.dz, d2 = o.d2;
+    const double dvy = vel(i, 1) - vel(j, 1) + static_cast<double>(o.n) * box.shear_velocity;
     const double reach = st.radius(i) + st.radius(j);
     const double d = std::sqrt(d2), inv_d = 1.0 / d;
     const double xi = reach - d;
