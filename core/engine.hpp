@@ -726,9 +726,8 @@ class Engine final : public Simulation {
   }
 
   // Pairs left out of the group that overlap at the end of the step: the gap test missed them. They become
-  // part of the group (and their particles busy) for a redo of the step.
-  // Every particle's end position is put in free_pos_ first (the group's rows too: commit_group writes them the
-  // same, and a redo recomputes free_pos_), so the loop needs no branch on which particles are busy.
+  // part of the group (and their particles busy) for a redo of the step. The group's end positions go into
+  // free_pos_ first (commit_group writes the same; a redo recomputes free_pos_), so the loop reads one array.
   int unforeseen_touches(double t_end) {
     int found = 0;
     const auto& g = group_;
