@@ -36,8 +36,13 @@ struct ShearingBox {
     const Real n = static_cast<Real>(dx > half) - static_cast<Real>(dx < -half);
     dx -= n * L;
     dy += n * s;
-    dy -= L * (static_cast<Real>(dy > half) - static_cast<Real>(dy < -half));
+    nearest_in_y(L, half, dy);
     return n;
+  }
+  // The y period's part: dy to the nearest period.
+  template <class Real>
+  static inline void nearest_in_y(Real L, Real half, Real& dy) {
+    dy -= L * (static_cast<Real>(dy > half) - static_cast<Real>(dy < -half));
   }
   void nearest(double s, double& dx, double& dy, double& dvy) const {
     nearest(L, half, s, shear_velocity, dx, dy, dvy);

@@ -121,15 +121,13 @@ void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& ro
       Real dx = xi - x[j], dy = yi - y[j];
       const Real dz = zi - z[j];
       if constexpr (Image == XImage::any) {
-        Real n_times_shear = 0;
-        ShearingBox::nearest(L, half, sh, shear, dx, dy, n_times_shear);  // dvy's image term: n (3/2)ΩL
-        pn[j] = n_times_shear;
+        pn[j] = ShearingBox::nearest_image(L, half, sh, dx, dy) * shear;  // dvy's image term: n (3/2)ΩL
       } else {
-        if constexpr (Image == XImage::left) {  // nearest()'s steps with n = −1, so the same bits
+        if constexpr (Image == XImage::left) {  // nearest_image()'s steps with n = −1, so the same bits
           dx += L;
           dy -= sh;
         }
-        dy -= L * (static_cast<Real>(dy > half) - static_cast<Real>(dy < -half));
+        ShearingBox::nearest_in_y(L, half, dy);
       }
       const Real r2 = dx * dx + dy * dy + dz * dz;
       const Real reach = ri + r[j];
