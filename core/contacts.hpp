@@ -6,7 +6,8 @@
 // Engine::step) is the committed one. There a pair that overlaps becomes `active` (one impact
 // counted) and keeps the γ fixed at its onset; a pair that no longer overlaps ends its contact.
 // In stages 2-4 a pair met overlapping for the first time fixes γ from that stage's normal speed
-// (`pending`), so all stages, and the commit at the next piece, use the same γ.
+// (`pending`), so all stages, and the commit at the next piece, use the same γ; with integrator rk4_onset it
+// exerts no force in them (`deferred`) and takes γ from its touch when the step's end catches it up.
 
 #include <algorithm>
 #include <cmath>
@@ -21,8 +22,10 @@
 namespace ringsim {
 
 // commit: the state at a piece start; trial: RK4 stages 2-4; pre_onset: stages of a piece that
-// ends at a located touch, where contacts not yet begun exert no force; probe: evaluate only.
-enum class Stage { commit, trial, pre_onset, probe };
+// ends at a located touch, where contacts not yet begun exert no force; deferred: stages 2-4 of integrator
+// rk4_onset, where a contact not yet begun exerts no force either and its pair waits for the catch-up at the
+// step's end (onset.hpp); probe: evaluate only.
+enum class Stage { commit, trial, pre_onset, deferred, probe };
 
 // One contact onset: the pair and its normal approach speed.
 struct ImpactEvent {
@@ -108,6 +111,40 @@ inline std::size_t find_overlaps(std::vector<ContactPair>& pairs, const Particle
   return found;
 }
 
+// The friction of one contact (eqs. 16-18): a force `force` (N) along −ct on i and +ct on j, and the torques of
+// −force ct at −arm_i c on i and of +force ct at +arm_j c on j, whose axis is c × ct (I = 2/5 m r²). c: unit
+// vector from j to i; v: relative velocity (m s^-1); d, reach: centre distance and r_i + r_j (m); w_i, w_j:
+// inertial spins (rad s^-1) in rotating-frame axes; fn: normal force (N); reduced: M (kg).
+struct ContactFriction {
+  bool sliding = false;  // false: no sliding velocity, no force
+  double force = 0.0;    // N
+  double arm_i = 0.0, arm_j = 0.0;  // m
+  Vec3 ct, axis;
+};
+template <class Friction>
+ContactFriction contact_friction(const Friction& friction, const Vec3& c, const Vec3& v, double d, double reach,
+                                 double r_i, double r_j, Vec3 w_i, Vec3 w_j, double frame_spin, double fn,
+                                 double reduced) {
+  // eq. (17): sliding velocity at the contact point, spins taken relative to the frame. The contact point
+  // splits the centre distance d in the ratio of the radii (lever arms r d/(r_i + r_j) instead of r): with
+  // overlap the arms r_i + r_j exceed d, and the torques would then not balance the moment of the friction
+  // forces (an angular-momentum error ~ξ/(r_i + r_j), 1e-3 at ω0/Ω = 400).
+  ContactFriction out;
+  out.arm_i = r_i * d / reach;
+  out.arm_j = r_j * d / reach;
+  w_i.z() -= frame_spin;
+  w_j.z() -= frame_spin;
+  const Vec3 v_coll = v - (out.arm_i * w_i + out.arm_j * w_j).cross(c);
+  const Vec3 v_t = v_coll - v_coll.dot(c) * c;
+  const double slide = v_t.norm();
+  if (!(slide > 0.0)) return out;
+  out.sliding = true;
+  out.force = friction.force(fn, reduced, slide);
+  out.ct = v_t * (1.0 / slide);
+  out.axis = c.cross(out.ct);
+  return out;
+}
+
 template <class Restitution, class Friction>
 void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
                         const Vec3Array& vel, const Vec3Array& spin, const ShearingBox& box, double s,
@@ -134,26 +171,37 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
     if (stage == Stage::commit) {
       if (!p.active) {
         if (!p.pending) p.gamma = restitution.gamma_at_onset(-vn);
+        // a contact caught up at the last step's end has run for part of it: its speed at the touch is the onset's
+        const double approach = p.pending && p.onset_speed > 0.0f ? static_cast<double>(p.onset_speed) : -vn;
         p.active = true;
         ++work.onsets;
-        work.max_onset_speed = std::max(work.max_onset_speed, -vn);
-        if (xi > 2.0 * std::abs(vn) * work.step + 1e-6 * reach) ++work.deep_onsets;
-        if (work.impacts) work.impacts->push_back({i, j, -vn});
+        work.max_onset_speed = std::max(work.max_onset_speed, approach);
+        if (xi > 2.0 * std::max(approach, std::abs(vn)) * work.step + 1e-6 * reach) ++work.deep_onsets;
+        if (work.impacts) work.impacts->push_back({i, j, approach});
       }
       p.pending = false;
+      p.onset_speed = 0.0f;
       gamma = p.gamma;
       if (xi / reach > work.max_overlap) {
         work.max_overlap = xi / reach;
         work.max_overlap_i = i;
         work.max_overlap_j = j;
       }
-    } else if (!p.active && !p.pending) {
-      if (stage == Stage::pre_onset) continue;
-      gamma = restitution.gamma_at_onset(-vn);
-      if (stage == Stage::trial) {
-        p.gamma = gamma;
-        p.pending = true;
-        if (work.new_pending) work.new_pending->push_back(k);
+    } else if (!p.active) {
+      if (p.deferred) continue;
+      if (!p.pending) {
+        if (stage == Stage::pre_onset) continue;
+        if (stage == Stage::deferred) {  // its γ comes from its touch
+          p.deferred = p.pending = true;
+          if (work.new_pending) work.new_pending->push_back(k);
+          continue;
+        }
+        gamma = restitution.gamma_at_onset(-vn);
+        if (stage == Stage::trial) {
+          p.gamma = gamma;
+          p.pending = true;
+          if (work.new_pending) work.new_pending->push_back(k);
+        }
       }
     }
     const double fn_per_mass = omega0_sq * xi - 2.0 * gamma * vn;
@@ -165,27 +213,14 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
     acc.row(i) += (fn_per_mass * mj * inv_total) * c;
     acc.row(j) -= (fn_per_mass * mi * inv_total) * c;
     if constexpr (Friction::spins) {
-      // eq. (17): sliding velocity at the contact point, spins taken relative to the frame. The
-      // contact point splits the centre distance d in the ratio of the radii (lever arms
-      // r d/(r_i + r_j) instead of r): with overlap the arms r_i + r_j exceed d, and the torques
-      // would then not balance the moment of the friction forces (an angular-momentum error
-      // ~ξ/(r_i + r_j), 1e-3 at ω0/Ω = 400).
-      const double arm_i = st.radius(i) * d / reach, arm_j = st.radius(j) * d / reach;
-      Vec3 wi = spin.row(i).transpose(), wj = spin.row(j).transpose();
-      wi.z() -= frame_spin;
-      wj.z() -= frame_spin;
-      const Vec3 v_coll = v - (arm_i * wi + arm_j * wj).cross(c);
-      const Vec3 v_t = v_coll - v_coll.dot(c) * c;
-      const double slide = v_t.norm();
-      if (slide > 0.0) {
-        const double f = friction.force(fn, reduced, slide);
-        const Vec3 ct = v_t * (1.0 / slide);
-        acc.row(i) -= (f / mi) * ct;
-        acc.row(j) += (f / mj) * ct;
-        // eq. (18): torques of −f c_t at −arm_i c on i and of +f c_t at +arm_j c on j, I = 2/5 m r².
-        const Vec3 axis = c.cross(ct);
-        dspin.row(i) += (2.5 * f * arm_i / (mi * st.radius(i) * st.radius(i))) * axis;
-        dspin.row(j) += (2.5 * f * arm_j / (mj * st.radius(j) * st.radius(j))) * axis;
+      const ContactFriction fr = contact_friction(friction, c, v, d, reach, st.radius(i), st.radius(j),
+                                                  spin.row(i).transpose(), spin.row(j).transpose(), frame_spin, fn,
+                                                  reduced);
+      if (fr.sliding) {
+        acc.row(i) -= (fr.force / mi) * fr.ct;
+        acc.row(j) += (fr.force / mj) * fr.ct;
+        dspin.row(i) += (2.5 * fr.force * fr.arm_i / (mi * st.radius(i) * st.radius(i))) * fr.axis;
+        dspin.row(j) += (2.5 * fr.force * fr.arm_j / (mj * st.radius(j) * st.radius(j))) * fr.axis;
       }
     }
   }

@@ -13,6 +13,7 @@ struct Counters {
   std::int64_t gravity_refreshes = 0;
   std::int64_t neighbour_rebuilds = 0;
   std::int64_t onset_splits = 0;               // steps split at a contact onset
+  std::int64_t onset_catch_ups = 0;            // contacts begun inside a step, caught up at its end (rk4_onset)
   double max_overlap = 0.0;                    // max ξ/(r_i + r_j) seen at step boundaries, 1
   std::int64_t max_overlap_i = -1;             // the pair and step of that overlap
   std::int64_t max_overlap_j = -1;

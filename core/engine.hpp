@@ -25,6 +25,7 @@
 #include "frame.hpp"
 #include "gap_test.hpp"
 #include "gravity.hpp"
+#include "onset.hpp"
 #include "simulation.hpp"
 #include "units.hpp"
 
@@ -256,8 +257,9 @@ class Engine final : public Simulation {
   }
 
   // One step of dt. A contact that starts inside a step turns its damping force on at once
-  // (βξ̇ jumps from 0 to 2γMv_n), and RK4 across that jump misses up to ~15 % of ε_n at 50 steps
-  // per impact. So a step is split at the earliest touch found in its trial stages: a first
+  // (βξ̇ jumps from 0 to 2γMv_n), and RK4 across that jump misses up to ~5e-3 of ε_n at 50 steps
+  // per impact (integrator rk4). rk4_onset takes the step without the new contact and then adds what it did
+  // from its touch (onset.hpp); rk4_split splits the step at the earliest touch found: a first
   // piece ends just past the touch with the new contact still without force, and the rest of the
   // step starts with the contact committed at ξ ≈ 0, its force resolved by every stage.
   void step() {
@@ -278,9 +280,13 @@ class Engine final : public Simulation {
     neighbours_.advance(st_, frame_.shear_rate(), h, time());
   }
 
-  // One RK4 step of the target from t over h, split at damped contact onsets (integrator rk4_split; plain rk4
-  // takes it whole).
+  // One RK4 step of the target from t over h, split at damped contact onsets (integrator rk4_split), with the
+  // onsets caught up at its end (rk4_onset, onset.hpp), or taken whole (rk4).
   void split_step(double t, double h) {
+    if (setup_.integrator == Integrator::rk4_onset) {
+      rk4(t, h, Stage::deferred, false);
+      return;
+    }
     const int max_splits = setup_.integrator == Integrator::rk4_split ? max_onset_splits : 0;
     double left = h;
     for (int split = 0;; ++split) {
@@ -348,6 +354,8 @@ class Engine final : public Simulation {
         return onset;
       }
     }
+    const bool catch_up = stage == Stage::deferred && !new_pending_.empty();
+    if (catch_up) begin_catch_up(t, h);
     sum_v_ += vs_;
     sum_a_ += acc_;
     st.pos += (h / 6.0) * sum_v_;
@@ -356,7 +364,71 @@ class Engine final : public Simulation {
       sum_w_ += dw_;
       st.spin += (h / 6.0) * sum_w_;
     }
+    if (catch_up) catch_up_onsets(t + h);
     return std::numeric_limits<double>::infinity();
+  }
+
+  // Integrator rk4_onset, before the step's update: the start of each newly met pair's path.
+  void begin_catch_up(double t, double h) {
+    const ParticleState& st = *target_.st;
+    const double sh = box_.offset(t);
+    onset_paths_.clear();
+    onset_bodies_.clear();
+    for (auto k : new_pending_) {
+      const auto& p = (*target_.pairs)[k];
+      const PairMotion m = motion_of(st, acc1_, p, sh);
+      onset_paths_.push_back({m.r0, m.v0, Vec3::Zero(), Vec3::Zero(), h});
+      PairBodies b{st.radius(p.i), st.radius(p.j), st.mass(p.i), st.mass(p.j), Vec3::Zero(), Vec3::Zero(),
+                   Vec3::Zero(), Vec3::Zero()};
+      if constexpr (Friction::spins) {
+        b.w_i0 = st.spin.row(p.i).transpose();
+        b.w_j0 = st.spin.row(p.j).transpose();
+      }
+      onset_bodies_.push_back(b);
+    }
+  }
+
+  // After the update: a newly met pair that overlaps at the step's end began its contact inside the step; its
+  // touch is located on its path and the contact's effect since then added to both particles (onset.hpp). It
+  // stays pending with its onset's γ and speed, so the next step's commit begins it as it is. A pair met in the
+  // stages that does not overlap at the end touches nothing.
+  void catch_up_onsets(double t_end) {
+    ParticleState& st = *target_.st;
+    const double sh = box_.offset(t_end);
+    for (std::size_t n = 0; n < new_pending_.size(); ++n) {
+      auto& p = (*target_.pairs)[new_pending_[n]];
+      PairPath& path = onset_paths_[n];
+      PairBodies& b = onset_bodies_[n];
+      const PairMotion end = motion_of(st, acc1_, p, sh);
+      const double reach2 = end.reach * end.reach;
+      p.deferred = false;
+      if (!(end.r0.squaredNorm() < reach2)) {
+        p.pending = false;
+        continue;
+      }
+      path.r1 = end.r0;
+      path.v1 = end.v0;
+      if constexpr (Friction::spins) {
+        b.w_i1 = st.spin.row(p.i).transpose();
+        b.w_j1 = st.spin.row(p.j).transpose();
+      }
+      const double s = path.r0.squaredNorm() < reach2 ? 0.0 : path_touch(path, end.reach);
+      const Vec3 r = path.position(s);
+      const double approach = std::max(0.0, -path.velocity(s).dot(r) / r.norm());
+      p.gamma = restitution_.gamma_at_onset(approach);
+      p.onset_speed = std::max(static_cast<float>(approach), std::numeric_limits<float>::min());
+      const OnsetCorrection y = catch_up(path, s, b, omega0_sq_, p.gamma, friction_, frame_.frame_spin());
+      const double share_i = b.m_j / (b.m_i + b.m_j), share_j = b.m_i / (b.m_i + b.m_j);
+      st.pos.row(p.i) += share_i * y.dr.transpose();
+      st.pos.row(p.j) -= share_j * y.dr.transpose();
+      st.vel.row(p.i) += share_i * y.dv.transpose();
+      st.vel.row(p.j) -= share_j * y.dv.transpose();
+      if constexpr (Friction::spins) {
+        st.spin.row(p.i) += y.dw_i.transpose();
+        st.spin.row(p.j) += y.dw_j.transpose();
+      }
+      ++counters_.onset_catch_ups;
+    }
   }
 
   // A pair's nearest-image separation, relative velocity and first-stage relative acceleration at the
@@ -841,6 +913,8 @@ class Engine final : public Simulation {
   std::vector<std::size_t> new_pending_;  // neighbour-list pairs first met in the current trial stages
   std::vector<ImpactEvent> impact_log_;   // onsets since the last drain_impacts()
   std::vector<Overlap> overlaps_;         // add_contact_forces' scratch
+  std::vector<PairPath> onset_paths_;     // rk4_onset: each newly met pair's path and bodies over the step
+  std::vector<PairBodies> onset_bodies_;
   std::vector<double> committed_d2_;      // m², each target pair's d² at the last piece start
   StepTarget target_ = whole_target();
   // Fast mode's scratch, allocated once and resized per step.

@@ -19,6 +19,8 @@ struct ContactPair {
   double gamma = 0.0;    // s^-1, damping rate of this contact
   bool active = false;   // overlapping at the last step boundary
   bool pending = false;  // overlap first met inside the current RK4 step; γ already fixed
+  bool deferred = false;  // rk4_onset: met inside the current step, no force until caught up at its end
+  float onset_speed = 0;  // m s^-1, approach speed at a touch caught up inside the last step (rk4_onset), else 0
 };
 
 struct NeighbourList {

@@ -102,8 +102,8 @@ Setup make_setup(const SceneConfig& c, const InitialParticles* particles) {
   s.expansion = parse_choice<Expansion>("gravity.expansion", c.gravity.expansion, {"constant", "linear"},
                                         {Expansion::constant, Expansion::linear});
   s.stepping = parse_choice<Stepping>("stepping", c.stepping, {"paper", "fast"}, {Stepping::paper, Stepping::fast});
-  s.integrator = parse_choice<Integrator>("integrator", c.integrator, {"rk4_split", "rk4"},
-                                          {Integrator::rk4_split, Integrator::rk4});
+  s.integrator = parse_choice<Integrator>("integrator", c.integrator, {"rk4_split", "rk4_onset", "rk4"},
+                                          {Integrator::rk4_split, Integrator::rk4_onset, Integrator::rk4});
   s.gravity_precision = parse_choice<GravityPrecision>("gravity.precision", c.gravity.precision, {"double", "mixed"},
                                                        {GravityPrecision::double_, GravityPrecision::mixed});
   s.restitution = c.impacts.restitution == "constant" ? RestitutionLaw::constant : RestitutionLaw::bridges;

@@ -52,7 +52,8 @@ struct SceneConfig {
   std::string frame = "hill";           // "hill" (eqs. 7-9) | "inertial" (no tidal/Coriolis terms)
   double steps_per_impact = 50.0;       // RK4 steps per design impact duration π/ω0
   std::string stepping = "fast";        // "fast" (engine.hpp: free particles in one exact step per ΔT) | "paper"
-  std::string integrator = "rk4_split"; // "rk4_split": RK4 steps split at damped contact onsets (Engine::step) | "rk4"
+  std::string integrator = "rk4_onset"; // "rk4_onset": onsets inside a step caught up at its end (onset.hpp) |
+                                        // "rk4_split": RK4 steps split at damped contact onsets (Engine::step) | "rk4"
   SizeConfig sizes;
   GravityConfig gravity;
   ImpactConfig impacts;
@@ -65,7 +66,7 @@ enum class RestitutionLaw { constant, bridges };
 enum class SizeLaw { identical, power_law };
 enum class Stepping { paper, fast };
 enum class GravityPrecision { double_, mixed };
-enum class Integrator { rk4, rk4_split };
+enum class Integrator { rk4, rk4_split, rk4_onset };
 
 // Particles supplied by the caller instead of drawn from the seed (N×3 row-major, SI, rotating frame).
 struct InitialParticles {
@@ -98,7 +99,7 @@ struct Setup {
   SizeLaw size_law = SizeLaw::identical;
   Stepping stepping = Stepping::paper;
   GravityPrecision gravity_precision = GravityPrecision::double_;
-  Integrator integrator = Integrator::rk4_split;
+  Integrator integrator = Integrator::rk4_onset;
   double omega = 0;         // s^-1
   double period = 0;        // s
   double omega0 = 0;        // s^-1, spring frequency

@@ -73,11 +73,13 @@ def test_json_has_every_knob_value_and_column(study: tuple[dict[str, Any], str])
                 assert head in row and (not sub or sub in row[head]), (knob.name, column)
             assert row["s_per_orbit"] > 0 and row["pair_evaluations_per_orbit"] > 0
             assert len(row["s_per_orbit_samples"]) == results["settings"]["repeats"] >= 3
-    # The contact integrator: RK4 split at damped onsets (the default, most accurate) and plain RK4, which skips
-    # the splits and so evaluates fewer contact pairs per orbit
-    split, plain = rows_of(results, "integrator")
-    assert (split["value"], plain["value"]) == ("rk4_split", "rk4") and split["default"] and split["most_accurate"]
+    # The contact integrator: RK4 split at damped onsets (the most accurate), the catch-up (the default) and plain
+    # RK4; the last two take no split, so they evaluate fewer contact pairs per orbit
+    split, onset, plain = rows_of(results, "integrator")
+    assert (split["value"], onset["value"], plain["value"]) == ("rk4_split", "rk4_onset", "rk4")
+    assert split["most_accurate"] and onset["default"]
     assert plain["pair_evaluations_per_orbit"] <= split["pair_evaluations_per_orbit"]
+    assert onset["pair_evaluations_per_orbit"] <= split["pair_evaluations_per_orbit"]
     # Every default row is the baseline itself: ratio exactly 1 and the same measured cost.
     defaults = [r for r in results["rows"] if r["default"]]
     assert len(defaults) == len(bench.KNOBS)

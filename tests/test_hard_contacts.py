@@ -142,7 +142,9 @@ def strip_particles(n: int, side: float, half_width: float, half_height: float, 
     return pos
 
 
-def elastic_energy_error(omega0_over_omega: float, seed: int) -> tuple[float, int, float]:
+def elastic_energy_error(
+    omega0_over_omega: float, seed: int, integrator: str = "rk4_onset"
+) -> tuple[float, int, float]:
     """One elastic (eps_n = 1), gravity-free shearing-box run of 0.1 orbit in frame "hill": 150 unit spheres
     in the central half of the box in x (local tau ~ 0.5), dispersion 2 r Omega about the shear flow.
 
@@ -158,6 +160,7 @@ def elastic_energy_error(omega0_over_omega: float, seed: int) -> tuple[float, in
         frame="hill",
         gravity=Gravity(enabled=False),
         impacts=ringsim.Impacts(omega0_over_omega=omega0_over_omega, restitution="constant", eps_n=1.0),
+        integrator=integrator,
     )
     d = scene.derived
     side, omega, omega0 = d["L"], d["Omega"], d["omega0"]
@@ -190,22 +193,26 @@ def elastic_energy_error(omega0_over_omega: float, seed: int) -> tuple[float, in
     return float(np.abs(errors).max()) / e_impacts, len(v_n), side / 2.0 - x_max
 
 
-def test_stiff_springs_energy_bookkeeping() -> None:
+@pytest.mark.parametrize("integrator", ("rk4_split", "rk4_onset"))
+def test_stiff_springs_energy_bookkeeping(integrator: str) -> None:
     """Elastic impacts in a Hill-frame box without gravity or boundary crossings conserve the energy integral
-    (A.1) plus the spring energy stored in the current overlaps; its error at omega0/Omega = 3200 is no
-    larger than at 400 for the same initial states, and both are small.
+    (A.1) plus the spring energy stored in the current overlaps; its error at omega0/Omega = 3200 does not
+    grow over that at 400 for the same initial states, and both are small.
 
     Why this measure: gravity's r_grav cut-off and x-boundary crossings (the image's vy shift) change (A.1)
     for physical reasons, so both are excluded (no gravity; every particle stays > 2 r from the x edges, so
     no crossing and no contact through an x image); the core does not report dissipated energy, so the
     impacts are elastic and the only missing term is the spring energy, computed here from the positions.
     What remains is integration error. At a fixed 50 steps per impact a stiffer spring has the same
-    omega0 dt, and the oblique-impact error, which scales with the overlap over the radius (~v/(omega0 r)),
-    is smaller (free two-body oblique eps error: ~1e-4 at 400, ~1e-5 at 3200). A naive code that did not
+    omega0 dt. rk4_split takes an elastic onset's step whole (nothing jumps), so its errors at touch and
+    separation cancel by time symmetry and what remains is the oblique-impact error, which scales with the
+    overlap over the radius (~v/(omega0 r)) and so falls with stiffness (free two-body oblique eps error:
+    ~1e-4 at 400, ~1e-5 at 3200). rk4_onset's onsets are exact, which leaves the separation's plain-step error
+    (~5e-5 of eps per impact, tests/test_impacts.py), the same at every stiffness. A naive code that did not
     scale dt with omega0, or whose contact search missed contacts over the 8x more steps, would show a
     growth of error with stiffness."""
     seeds = (0, 1, 2, 3)
-    results = {w: [elastic_energy_error(w, s) for s in seeds] for w in (400.0, STIFF)}
+    results = {w: [elastic_energy_error(w, s, integrator) for s in seeds] for w in (400.0, STIFF)}
     for w, rows in results.items():
         for err, impacts, edge_gap in rows:
             assert impacts > 50, w  # enough impacts to weigh (measured 77-102 per run)
@@ -213,15 +220,18 @@ def test_stiff_springs_energy_bookkeeping() -> None:
             # crossing and no contact through an x image
             assert edge_gap > 2.0, (w, edge_gap)
             # Each impact errs by ~1e-4 of its energy or less (free two-body, above), with either sign; 1e-3
-            # of the sum of impact energies would need every impact to err by 1e-3 the same way. Measured
-            # 1.8e-5 to 2.7e-5 at 400, 3.3e-6 to 8.1e-6 at 3200 (9e-6 to 3.8e-5 and 3e-6 to 1.1e-5 over 16 seeds).
+            # of the sum of impact energies would need every impact to err by 1e-3 the same way. Measured with
+            # rk4_split 1.8e-5 to 2.7e-5 at 400, 3.3e-6 to 8.1e-6 at 3200 (9e-6 to 3.8e-5 and 3e-6 to 1.1e-5
+            # over 16 seeds); with rk4_onset 1.1e-5 to 2.9e-5 at 400 and 1.2e-5 to 4.2e-5 at 3200 (8 seeds).
             assert err < 1e-3, (w, err)
     mean_400 = np.mean([r[0] for r in results[400.0]])
     mean_3200 = np.mean([r[0] for r in results[STIFF]])
-    # The runs diverge (chaotic), so each error is a random walk over ~80 impacts: single-seed ratios
-    # 3200/400 spread over 0.13-0.65 (16 seeds), 4-seed means over 0.22-0.47 (measured here 0.22); asserting
-    # < 1 says "no growth with stiffness" with a margin of >= 2 over every 4-seed group measured.
-    assert mean_3200 < mean_400, (mean_3200, mean_400)
+    # The runs diverge (chaotic), so each error is a random walk over ~80 impacts. rk4_split: single-seed
+    # ratios 3200/400 spread over 0.13-0.65 (16 seeds), 4-seed means over 0.22-0.47 (measured here 0.22), so
+    # < 1 says "no growth with stiffness" with a margin of >= 2. rk4_onset: 4-seed means 2.28e-5 and 2.40e-5
+    # (ratio 1.05; 1.12 over 8 seeds), so < 2 says the same, where the 8x more steps of a naive code would
+    # multiply the error.
+    assert mean_3200 < (1.0 if integrator == "rk4_split" else 2.0) * mean_400, (mean_3200, mean_400)
 
 
 # ---------------------------------------------------------------------------------------------------------

@@ -328,11 +328,13 @@ def test_dense_packing_velocity_dispersion_stays_bounded(dense: DenseRun) -> Non
 def test_dense_packing_handles_many_simultaneous_contacts(dense: DenseRun) -> None:
     """About 100 onsets per particle per orbit and up to ~100 simultaneous contacts, some particles pressed by 4
     or more at once: every overlapping pair at every sample is in the core's contact list (none missed through
-    the sheared images), the state stays finite and in the box, and damped onsets are split at the touch."""
+    the sheared images), the state stays finite and in the box, and onsets inside a step are caught up at its
+    end."""
     check_contacts(dense)
     c = dense.counters[-1]
     assert c["impacts"] >= 100 * dense.n  # measured 535 onsets per particle in 5 orbits
-    assert c["onset_splits"] >= 0.9 * c["impacts"]  # damped onsets are split at the touch (engine.hpp)
+    # caught up from the touch (core/onset.hpp) unless the stages did not meet the overlap
+    assert c["onset_catch_ups"] >= 0.9 * c["impacts"] and c["onset_splits"] == 0
     assert c["steps"] == round(DENSE_ORBITS * DENSE.derived["steps_per_orbit"])
 
 
@@ -352,7 +354,7 @@ def _events(counters: dict[str, float]) -> dict[str, float]:
 
 def test_dense_run_repeats_bit_for_bit(dense: DenseRun) -> None:
     """The dense run repeated in one call (no probes, no checkpoints taken) gives the bit-identical state and work
-    counters after an orbit: neither the order of the many simultaneous contacts, the onset splits, nor reading
+    counters after an orbit: neither the order of the many simultaneous contacts, the onset catch-ups, nor reading
     checkpoints every 10 steps changes a bit."""
     sim = Simulation(DENSE)
     sim.run(1.0)

@@ -43,23 +43,53 @@ def test_head_on_restitution_matches_target(eps_n: float, omega0_over_omega: flo
 
 
 @pytest.mark.parametrize("eps_n", (0.1, 0.5, 0.9))
-def test_plain_rk4_misses_what_the_onset_split_recovers(eps_n: float) -> None:
+def test_plain_rk4_misses_what_the_onset_split_and_catch_up_recover(eps_n: float) -> None:
     """integrator="rk4" takes a damped contact that begins inside a step as it comes: its dashpot force jumps on in
     the middle of RK4's stages, so the realised eps_n depends on where in the step the touch falls. Over eight
     touch phases at 50 steps per impact it misses by up to ~5e-3 (measured 5.3e-3 at eps_n = 0.1 and 0.5, 1.3e-3
     at 0.9, where the jump is smaller), with no onset split; "rk4_split" stays within 1e-4 (measured ≤ 9e-5) at
-    every phase, one split per impact. The bounds fail if the split stops working or the plain step changes."""
-    worst = {}
-    for integrator in ("rk4_split", "rk4"):
+    every phase, one split per impact, and "rk4_onset" (the step taken whole, the contact's part of it caught up
+    at its end) realises the split's eps_n to 1e-8 (measured ≤ 4e-9: what remains of either is the RK4 error of
+    the contact's later steps), one catch-up and no split per impact. The bounds fail if the split or the catch-up
+    stops working or the plain step changes."""
+    worst, eps = {}, {}
+    for integrator in ("rk4_split", "rk4_onset", "rk4"):
         scene = dataclasses.replace(free_scene(400.0, eps_n=eps_n), integrator=integrator)
-        errors = []
+        eps[integrator] = []
         for k in range(8):
             hit = impact(scene, lead_steps=3.01 + k / 8)
             assert hit.sim.counters["onset_splits"] == (1 if integrator == "rk4_split" else 0)
-            errors.append(abs(hit.eps - eps_n))
-        worst[integrator] = max(errors)
+            assert hit.sim.counters["onset_catch_ups"] == (1 if integrator == "rk4_onset" else 0)
+            eps[integrator].append(hit.eps)
+        worst[integrator] = max(abs(e - eps_n) for e in eps[integrator])
     assert worst["rk4_split"] < 1.5e-4
+    assert np.allclose(eps["rk4_onset"], eps["rk4_split"], rtol=0.0, atol=1e-8)
     assert 2e-3 * (1.0 - eps_n) < worst["rk4"] < 1.2e-2 * (1.0 - eps_n) + 1e-3
+
+
+@pytest.mark.parametrize(("k_f", "eps_n"), [(0.1, 0.25), (0.5, 0.25), (0.5, 0.9)])
+def test_catch_up_repeats_the_split_with_friction(k_f: float, eps_n: float) -> None:
+    """With friction the tangential force k_f F_n starts with the normal one, so the catch-up integrates both
+    and the spins. An oblique impact (impact parameter half the contact distance) at four touch phases ends with
+    the velocities and spins of the split step to 1e-7 relative (measured ≤ 6e-9), where plain RK4 is off by up
+    to 1.5e-3 (eps_n = 0.9) to 1.1e-2 (0.25) over the phases: so the bound can tell the catch-up from none."""
+
+    def outcome(integrator: str, phase: float) -> tuple[np.ndarray, np.ndarray]:
+        scene = dataclasses.replace(free_scene(400.0, eps_n=eps_n, k_f=k_f), integrator=integrator)
+        hit = impact(scene, b=1.0, lead_steps=3.01 + phase)
+        assert hit.sim.counters["onset_catch_ups"] == (1 if integrator == "rk4_onset" else 0)
+        return hit.sim.velocities.copy(), hit.sim.spins.copy()
+
+    plain_off = 0.0
+    for phase in (0.0, 0.25, 0.5, 0.75):
+        (v_split, w_split), (v_onset, w_onset), (v_plain, _) = (
+            outcome(integrator, phase) for integrator in ("rk4_split", "rk4_onset", "rk4")
+        )
+        assert np.abs(w_split).max() > 0.0  # friction spun the spheres up
+        assert np.abs(v_onset - v_split).max() < 1e-7 * np.abs(v_split).max()
+        assert np.abs(w_onset - w_split).max() < 1e-7 * np.abs(w_split).max()
+        plain_off = max(plain_off, np.abs(v_plain - v_split).max() / np.abs(v_split).max())
+    assert plain_off > 1e-3
 
 
 @pytest.mark.parametrize("omega0_over_omega", OMEGA0_OVER_OMEGA)
@@ -121,6 +151,58 @@ def test_bridges_law_realised(speed: float, omega0_over_omega: float) -> None:
     # eps is fixed at the onset from the normal speed there, which equals the approach speed (the contact is
     # committed 1e-7 dt after the located touch); the rest is RK4 error (~1e-4).
     assert hit.eps == pytest.approx(target, rel=1e-2)
+
+
+@pytest.mark.parametrize("speed", BRIDGES_SPEEDS)
+def test_catch_up_fixes_bridges_damping_at_the_touch(speed: float) -> None:
+    """Under the Bridges law the catch-up fixes γ from the normal speed at the located touch, as the split does,
+    and logs that speed as the impact's (not the slower one at the next step's start, after the contact has run
+    for part of a step). Above v_c the realised eps_n equals the split's to 1e-8. Below it the onset is elastic:
+    the split takes that step whole, and the plain step's error at the touch cancels that at the separation by
+    time symmetry (eps_n error 2e-7), whereas the catch-up's onset is exact and leaves the separation's (5.3e-5
+    measured here): within the 1e-4 of RK4 either way. The logged speed is the approach speed to float
+    precision (it is kept as a float in the contact list)."""
+    hits = {
+        integrator: impact(
+            dataclasses.replace(free_scene(400.0, restitution="bridges"), integrator=integrator),
+            speed=speed,
+            lead_steps=3.6,
+        )
+        for integrator in ("rk4_split", "rk4_onset")
+    }
+    assert hits["rk4_onset"].sim.counters["onset_catch_ups"] == 1
+    if speed > 7.7e-5:
+        assert hits["rk4_onset"].eps == pytest.approx(hits["rk4_split"].eps, rel=0.0, abs=1e-8)
+    else:
+        assert hits["rk4_onset"].eps == pytest.approx(1.0, rel=0.0, abs=1e-4)
+    _, _, logged = hits["rk4_onset"].sim.drain_impacts()
+    assert logged.shape == (1,)
+    assert logged[0] == pytest.approx(speed, rel=1e-6)
+
+
+def test_a_caught_up_onset_survives_a_checkpoint() -> None:
+    """The step that catches an onset up leaves its pair pending, with γ and the touch speed in the contact list,
+    for the next step's commit. A checkpoint taken right then and restored into a fresh simulation finishes the
+    impact bit for bit as the uninterrupted run, and logs the same speed (a restore that lost the speed would log
+    the slower one of the next step's start)."""
+    scene = free_scene(400.0, restitution="bridges")
+    taken: list[tuple[int, dict]] = []
+
+    def at_catch_up(sim: Simulation) -> None:
+        c = sim.counters
+        if not taken and c["onset_catch_ups"] == 1 and c["impacts"] == 0:
+            taken.append((sim.step, sim.checkpoint()))
+
+    whole = impact(scene, speed=5e-3, lead_steps=3.3, on_step=at_catch_up)
+    step, checkpoint = taken[0]
+    resumed = Simulation(scene)
+    resumed.restore(checkpoint)
+    resumed.advance(whole.sim.step - step)
+    assert np.array_equal(resumed.positions, whole.sim.positions)
+    assert np.array_equal(resumed.velocities, whole.sim.velocities)
+    _, _, speed_whole = whole.sim.drain_impacts()
+    _, _, speed_resumed = resumed.drain_impacts()
+    assert np.array_equal(speed_resumed, speed_whole) and speed_whole[0] == pytest.approx(5e-3, rel=1e-6)
 
 
 def test_bridges_law_spans_the_range() -> None:

@@ -164,8 +164,8 @@ SKIPPED: dict[str, str] = {
     "aggregate_spin": (
         "the prepared aggregate measures the gravity expansion (Fig. 13); a run costs ∝ ω0/Ω × steps per impact "
         "(8 times the default's at ω0/Ω = 3200), and the contacts' accuracy is the ε_n error; the settled body's "
-        "contacts begin slower than v_c (elastic under the Bridges law), so no onset is damped and both contact "
-        "integrators take the same steps"
+        "contacts begin slower than v_c (elastic under the Bridges law), so no onset is damped: the split takes plain "
+        "RK4's steps and the catch-up differs from them only by the elastic spring's part of a step"
     ),
 }
 
@@ -251,8 +251,8 @@ KNOBS: tuple[Knob, ...] = (
         "integrator",
         "contact integrator",
         "integrator",
-        ("rk4_split", "rk4"),
-        "rk4_split",  # RK4 split at damped onsets: the dashpot force never starts inside a step
+        ("rk4_split", "rk4_onset", "rk4"),
+        "rk4_split",  # RK4 split at damped onsets: every contact starts on a step boundary, resolved by all stages
         ("eps_n", "c_total"),
     ),
 )

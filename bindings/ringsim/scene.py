@@ -75,8 +75,10 @@ class Scene:
     frame: str = "hill"  # "hill" (Hill's equations 7-9) | "inertial" (free space, plain periodic box)
     steps_per_impact: float = 50.0  # RK4 steps per impact duration π/ω0
     stepping: str = "fast"  # "fast": free particles in one exact step per ΔT | "paper": every particle every RK4 step
-    # "rk4_split": RK4 steps split at damped contact onsets, so the dashpot force starts inside no step | "rk4": plain
-    integrator: str = "rk4_split"
+    # "rk4_onset": a step taken whole without a contact begun inside it, the contact's part of the step then caught
+    # up (core/onset.hpp) | "rk4_split": RK4 steps split at damped contact onsets | "rk4": plain, the dashpot force
+    # switched on inside the step
+    integrator: str = "rk4_onset"
     sizes: Sizes = field(default_factory=Sizes)
     gravity: Gravity = field(default_factory=Gravity)
     impacts: Impacts = field(default_factory=Impacts)

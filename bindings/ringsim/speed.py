@@ -2,10 +2,11 @@
 
 Each scene is first brought to the state it is timed in by fast mode (the standard layer at 130 000 km after its
 hot start has cooled, the layer at 145 000 km once aggregates have formed), then paper mode, fast mode, fast mode
-with mixed-precision gravity, plain RK4 contacts (integrator "rk4", also in paper mode) or both advance copies of
-that state, interleaved over the repeats so that a shared machine slows all alike; the table gives medians and
-ratios to paper mode from the same repeats. Seconds per 50-orbit run are the measured seconds per orbit times 50.
-Peak memory is that of a separate ``ringsim run`` process (its sampling and output included).
+with mixed-precision gravity, and both modes with steps split at damped onsets (integrator "rk4_split", the most
+accurate, which the default "rk4_onset" repeats at the cost of whole steps) advance copies of that state,
+interleaved over the repeats so that a shared machine slows all alike; the table gives medians and ratios to paper
+mode from the same repeats. Seconds per 50-orbit run are the measured seconds per orbit times 50. Peak memory is
+that of a separate ``ringsim run`` process (its sampling and output included).
 """
 
 from __future__ import annotations
@@ -30,10 +31,9 @@ MODES: dict[str, dict[str, Any]] = {
     "paper": {"stepping": "paper"},
     "fast": {"stepping": "fast"},
     "fast, mixed-precision gravity": {"stepping": "fast", "gravity.precision": "mixed"},
-    # the cheaper contact integrator (no split at damped onsets: ε_n off by up to ~5e-3, tests/test_impacts.py)
-    "paper, plain RK4": {"stepping": "paper", "integrator": "rk4"},
-    "fast, plain RK4": {"stepping": "fast", "integrator": "rk4"},
-    "fast, plain RK4, mixed gravity": {"stepping": "fast", "integrator": "rk4", "gravity.precision": "mixed"},
+    # the most accurate contact integrator, the default before rk4_onset: steps split at damped onsets
+    "paper, split onsets": {"stepping": "paper", "integrator": "rk4_split"},
+    "fast, split onsets": {"stepping": "fast", "integrator": "rk4_split"},
 }
 
 

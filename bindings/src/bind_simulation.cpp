@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <optional>
 
 #include "bindings.hpp"
@@ -39,6 +40,7 @@ py::dict counters_dict(const Counters& c) {
   d["gravity_refreshes"] = c.gravity_refreshes;
   d["neighbour_rebuilds"] = c.neighbour_rebuilds;
   d["onset_splits"] = c.onset_splits;
+  d["onset_catch_ups"] = c.onset_catch_ups;
   d["max_overlap"] = c.max_overlap;
   d["max_overlap_i"] = c.max_overlap_i;
   d["max_overlap_j"] = c.max_overlap_j;
@@ -73,6 +75,7 @@ Counters counters_from(const py::dict& d) {
   // Absent from checkpoints written before fast mode existed.
   auto i64_or_zero = [&](const char* k) { return d.contains(k) ? i64(k) : std::int64_t{0}; };
   c.deep_onsets = i64_or_zero("deep_onsets");
+  c.onset_catch_ups = i64_or_zero("onset_catch_ups");
   c.busy_particle_steps = i64_or_zero("busy_particle_steps");
   c.free_particle_steps = i64_or_zero("free_particle_steps");
   c.fast_steps = i64_or_zero("fast_steps");
@@ -103,6 +106,7 @@ py::dict checkpoint_dict(const Checkpoint& c) {
   py::array_t<std::uint32_t> pairs({n, static_cast<py::ssize_t>(2)});
   py::array_t<double> gamma(n);
   py::array_t<std::uint8_t> flags({n, static_cast<py::ssize_t>(2)});
+  py::array_t<float> onset_speed(n);
   for (py::ssize_t k = 0; k < n; ++k) {
     const auto& p = c.contacts[static_cast<std::size_t>(k)];
     pairs.mutable_at(k, 0) = p.i;
@@ -110,8 +114,10 @@ py::dict checkpoint_dict(const Checkpoint& c) {
     gamma.mutable_at(k) = p.gamma;
     flags.mutable_at(k, 0) = p.active;
     flags.mutable_at(k, 1) = p.pending;
+    onset_speed.mutable_at(k) = p.onset_speed;
   }
   d["contact_pairs"] = pairs;
+  d["contact_onset_speed"] = onset_speed;
   d["contact_gamma"] = gamma;
   d["contact_flags"] = flags;
   d["gravity_valid"] = c.gravity_valid;
@@ -139,6 +145,12 @@ Checkpoint checkpoint_from(const py::dict& d) {
   if (pairs.ndim() != 2 || pairs.shape(0) != n || pairs.shape(1) != 2 || flags.ndim() != 2 || flags.shape(0) != n ||
       flags.shape(1) != 2)
     throw std::invalid_argument("checkpoint contact arrays have inconsistent shapes");
+  // absent from checkpoints written before integrator rk4_onset existed: no onset caught up
+  py::array_t<float, py::array::c_style | py::array::forcecast> onset_speed(n);
+  std::fill_n(onset_speed.mutable_data(), n, 0.0f);
+  if (d.contains("contact_onset_speed"))
+    onset_speed = d["contact_onset_speed"].cast<py::array_t<float, py::array::c_style | py::array::forcecast>>();
+  if (onset_speed.size() != n) throw std::invalid_argument("checkpoint contact arrays have inconsistent shapes");
   for (py::ssize_t k = 0; k < n; ++k) {
     ContactPair p;
     p.i = pairs.at(k, 0);
@@ -146,6 +158,7 @@ Checkpoint checkpoint_from(const py::dict& d) {
     p.gamma = gamma.at(k);
     p.active = flags.at(k, 0) != 0;
     p.pending = flags.at(k, 1) != 0;
+    p.onset_speed = onset_speed.at(k);
     c.contacts.push_back(p);
   }
   c.gravity_valid = d["gravity_valid"].cast<bool>();
