@@ -910,7 +910,7 @@ class Engine final : public Simulation {
   bool gravity_stale_ = true;  // refresh at the next step whatever its index
   double omega0_sq_ = 0;
   Vec3Array ps_, vs_, ws_, acc1_, acc_, dw_, dw1_, sum_v_, sum_a_, sum_w_;  // RK4 stage buffers, allocated once
-  std::vector<std::size_t> new_pending_;  // neighbour-list pairs first met in the current trial stages
+  std::vector<std::size_t> new_pending_;  // target pairs first met in the current trial (or deferred) stages
   std::vector<ImpactEvent> impact_log_;   // onsets since the last drain_impacts()
   std::vector<Overlap> overlaps_;         // add_contact_forces' scratch
   std::vector<PairPath> onset_paths_;     // rk4_onset: each newly met pair's path and bodies over the step
