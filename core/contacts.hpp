@@ -178,9 +178,9 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
         work.max_onset_speed = std::max(work.max_onset_speed, approach);
         if (xi > 2.0 * std::max(approach, std::abs(vn)) * work.step + 1e-6 * reach) ++work.deep_onsets;
         if (work.impacts) work.impacts->push_back({i, j, approach});
+        p.onset_speed = 0.0f;
       }
       p.pending = false;
-      p.onset_speed = 0.0f;
       gamma = p.gamma;
       if (xi / reach > work.max_overlap) {
         work.max_overlap = xi / reach;
