@@ -11,7 +11,8 @@ struct Counters {
   std::int64_t contact_pair_evaluations = 0;   // neighbour-list pairs examined, all RK4 stages
   std::int64_t gravity_pair_evaluations = 0;   // pairs examined by the gravity sum
   std::int64_t gravity_refreshes = 0;
-  std::int64_t neighbour_rebuilds = 0;
+  std::int64_t neighbour_rebuilds = 0;           // full rebuilds of the list
+  std::int64_t neighbour_refreshes = 0;          // partial ones: the particles that moved most re-queried
   std::int64_t onset_splits = 0;               // steps split at a contact onset
   std::int64_t onset_catch_ups = 0;            // contacts begun inside a step, caught up at its end (rk4_onset)
   double max_overlap = 0.0;                    // max ξ/(r_i + r_j) seen at step boundaries, 1

@@ -59,12 +59,9 @@ class Engine final : public Simulation {
         friction_(friction) {
     const auto n = st_.size();
     for (auto* a : {&ps_, &vs_, &ws_, &acc1_, &acc_, &dw_, &dw1_, &sum_v_, &sum_a_, &sum_w_}) a->setZero(n, 3);
-    // Fast mode steps a whole gravity interval at once: a wider skin lets the list last it (its extra pairs
-    // cost only the gap test, once per fast step; the busy group keeps paper mode's skin, inner_skin_).
     inner_skin_ = 0.5 * st_.radius.mean();
-    neighbours_.skin = (setup_.stepping == Stepping::fast ? 4.0 : 1.0) * inner_skin_;
-    neighbours_.reach_max = 2.0 * st_.radius.maxCoeff() + neighbours_.skin;
     inner_reach_ = 2.0 * st_.radius.maxCoeff() + inner_skin_;
+    use_skin(setup_.stepping == Stepping::fast ? fast_skin * inner_skin_ : inner_skin_);
     omega0_sq_ = setup_.omega0 * setup_.omega0;
   }
 
@@ -72,6 +69,14 @@ class Engine final : public Simulation {
     const auto start = std::chrono::steady_clock::now();
     if (setup_.stepping == Stepping::fast) {
       for (std::int64_t k = 0; k < steps;) {
+        if (step_ < paper_until_) {
+          use_skin(inner_skin_);
+          step();
+          ++k;
+          if (step_ % finite_check_interval == 0 || k == steps) check_finite();
+          continue;
+        }
+        use_skin(fast_skin * inner_skin_);
         const std::int64_t to_refresh = setup_.steps_per_gravity - step_ % setup_.steps_per_gravity;
         k += fast_step(std::min({steps - k, to_refresh, max_fast_step}));
         check_finite();  // once per fast step: O(N), like the step's exact motions
@@ -129,6 +134,7 @@ class Engine final : public Simulation {
     neighbours_.pairs.clear();
     neighbours_.valid = false;
     gravity_stale_ = true;
+    paper_until_ = -1;
   }
 
   Checkpoint checkpoint() const override {
@@ -146,6 +152,7 @@ class Engine final : public Simulation {
       c.gravity_jerk = gravity_.jerk;
     }
     c.impacts = impact_log_;
+    c.paper_until = paper_until_;
     c.counters = counters_;
     return c;
   }
@@ -177,6 +184,7 @@ class Engine final : public Simulation {
               [](const auto& a, const auto& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
     neighbours_.valid = false;
     impact_log_ = c.impacts;
+    paper_until_ = c.paper_until;
     counters_ = c.counters;
   }
 
@@ -204,12 +212,40 @@ class Engine final : public Simulation {
   // the standard layer at 130 000 km, 10 costs least (busy particle-steps 35 % of paper mode's at 40, 16 % at 10).
   static constexpr std::int64_t max_fast_step = 10;
   static constexpr double skin_budget = 0.75;   // of the skin, closable within a fast step (the rest: one RK4 step)
+  static constexpr double list_reserve = 0.5;   // of the budget: the list's closing at a fast step's start, at most
+  // Fast mode's list skin, in paper mode's: a wider skin lets the list last a fast step (its extra pairs cost only
+  // the gap test, once per fast step; the busy group keeps paper mode's skin, inner_skin_).
+  static constexpr double fast_skin = 4.0;
+  // A gap test that finds this fraction of the particles busy (an aggregate holds most of the box) makes the next
+  // gravity intervals paper mode's steps: fast mode's step would cost more for the same RK4 of nearly everything
+  // (the wider list, the group's copies, the test itself).
+  static constexpr double paper_fraction = 0.85;
+  static constexpr std::int64_t paper_intervals = 8;
+
+  // The list's skin (m); a change takes effect at the next rebuild, which it makes the next step's.
+  void use_skin(double skin) {
+    if (neighbours_.skin == skin) return;
+    neighbours_.skin = skin;
+    neighbours_.reach_max = 2.0 * st_.radius.maxCoeff() + skin;
+    neighbours_.valid = false;
+  }
 
   void ensure_neighbours() {
     if (!neighbours_.valid) {
       check_finite();  // the cell grid needs finite coordinates
       neighbours_.rebuild(st_, box_, time());
       ++counters_.neighbour_rebuilds;
+    }
+  }
+  // Re-queries the particles whose pairs may have closed more than target/2 (m), so that no pair closes more than
+  // target before its particles move on (neighbours.hpp).
+  void refresh_neighbours(double target) {
+    check_finite();
+    const auto requeried = neighbours_.refresh(st_, box_, time(), frame_.shear_rate(), target);
+    if (requeried == st_.size()) {
+      ++counters_.neighbour_rebuilds;
+    } else if (requeried > 0) {
+      ++counters_.neighbour_refreshes;
     }
   }
 
@@ -277,7 +313,10 @@ class Engine final : public Simulation {
     ++counters_.steps;
     counters_.busy_particle_steps += st_.size();
     box_.wrap(st_, time());
-    neighbours_.advance(st_, frame_.shear_rate(), h, time());
+    // Half the skin is kept in reserve for the velocity change within a step.
+    neighbours_.advance(st_, frame_.shear_rate(), h);
+    if (neighbours_.closing(frame_.shear_rate(), time()) > 0.5 * neighbours_.skin)
+      refresh_neighbours(0.25 * neighbours_.skin);
   }
 
   // One RK4 step of the target from t over h, split at damped contact onsets (integrator rk4_split), with the
@@ -516,8 +555,11 @@ class Engine final : public Simulation {
   // ---- fast mode -------------------------------------------------------------------------------------------
 
   // One fast step of up to n RK4 steps inside one gravity interval; returns the steps taken. No pair outside
-  // the neighbour list may close its gap meanwhile, so the step ends early when the paths since the list's
-  // build (the busy particles' as they go, the free ones' from their speeds) reach skin_budget of the skin.
+  // the neighbour list may close its gap meanwhile: the list starts it having closed at most list_reserve of
+  // skin_budget of the skin (refreshed when it had closed more), and the step ends early when the paths in it (the
+  // busy particles' as they go, the free ones' from their speeds) reach the rest. So how long a fast step is
+  // depends on the state alone, not on the list's history, and a run restored from a checkpoint (whose list is
+  // built afresh) takes the same fast steps as the run that wrote it.
   std::int64_t fast_step(std::int64_t n) {
     const double h = setup_.dt, t0 = time();
     if constexpr (Gravity::enabled)
@@ -526,17 +568,14 @@ class Engine final : public Simulation {
         refresh_gravity(t0);
       }
     ensure_neighbours();
+    const double shear = frame_.shear_rate(), budget = skin_budget * neighbours_.skin;
+    const double reserve = list_reserve * budget, room = budget - reserve;
+    if (neighbours_.closing(shear, t0) > reserve) refresh_neighbours(0.5 * reserve);
     base_motion(t0);
     classify_busy(t0, static_cast<double>(n) * h);
-    const double shear = frame_.shear_rate(), budget = skin_budget * neighbours_.skin;
     auto free_closing = [&](double span) { return 2.0 * fastest_free_ * span + shear * neighbours_.reach_max * span; };
-    if (neighbours_.closing(shear, t0) + free_closing(static_cast<double>(n) * h) > budget) {
-      neighbours_.valid = false;
-      ensure_neighbours();
-      classify_busy(t0, static_cast<double>(n) * h);
-    }
-    if (free_closing(static_cast<double>(n) * h) > budget) {
-      n = std::max<std::int64_t>(1, static_cast<std::int64_t>(budget / (free_closing(h))));
+    if (free_closing(static_cast<double>(n) * h) > room) {
+      n = std::max<std::int64_t>(1, static_cast<std::int64_t>(room / (free_closing(h))));
       classify_busy(t0, static_cast<double>(n) * h);
     }
     std::size_t logged = 0;
@@ -549,7 +588,7 @@ class Engine final : public Simulation {
         touch_.assign(touch_.size(), 1);
       }
       gather_group();
-      taken = run_group(t0, n, budget);
+      taken = run_group(t0, n, room);
       free_motion(static_cast<double>(taken) * h);
       if (unforeseen_touches(t0 + static_cast<double>(taken) * h) == 0 || attempt == max_fast_redos) break;
       // Work done stays counted; what the discarded attempt recorded of the physics does not.
@@ -564,9 +603,12 @@ class Engine final : public Simulation {
     step_ += taken;
     counters_.steps += taken;
     ++counters_.fast_steps;
+    const auto busy = std::count(busy_.begin(), busy_.end(), std::uint8_t{1});
+    if (static_cast<double>(busy) >= paper_fraction * static_cast<double>(st_.size()))
+      paper_until_ = (step_ / setup_.steps_per_gravity + paper_intervals) * setup_.steps_per_gravity;
     check_escaped();
     box_.wrap(st_, time());
-    neighbours_.add_paths(path_, shear, time());
+    neighbours_.add_paths(path_);
     return taken;
   }
 
@@ -701,13 +743,12 @@ class Engine final : public Simulation {
     }
   }
 
-  // The group sub-stepped by paper mode's RK4 from t0, n steps or fewer: it stops once the list's closing
-  // bound (its paths so far, the free particles' at their speed) reaches the budget. Returns the steps taken.
-  std::int64_t run_group(double t0, std::int64_t n, double budget) {
+  // The group sub-stepped by paper mode's RK4 from t0, n steps or fewer: it stops once the closing of pairs in it
+  // (its paths so far, the free particles' at their speed) reaches `room` (m). Returns the steps taken.
+  std::int64_t run_group(double t0, std::int64_t n, double room) {
     auto& g = group_;
     target_ = {&g.st, &g.pairs, &g.acc0, &g.jerk, &g.members};
     const double h = setup_.dt, shear = frame_.shear_rate();
-    const double closing0 = neighbours_.closing(shear, t0);
     filter_group_pairs(t0);
     path_.assign(busy_.size(), 0.0);
     auto speed = [&](Eigen::Index k) { return drift(g.st, k, shear).norm(); };
@@ -731,14 +772,10 @@ class Engine final : public Simulation {
         g.path[static_cast<std::size_t>(k)] += step_path;
         before = now;
       }
-      const double inner_longest = g.path.empty() ? 0.0 : *std::max_element(g.path.begin(), g.path.end());
-      if (2.0 * inner_longest + shear * inner_reach_ * (t + h - g.filtered_at) > 0.5 * inner_skin_) {
-        unfilter_group_pairs();
-        filter_group_pairs(t + h);
-      }
+      if (group_closing(t + h) > 0.5 * inner_skin_) refilter_group_pairs(t + h, 0.25 * inner_skin_);
       const double elapsed = static_cast<double>(s) * h;
       const double moved = std::max(longest, fastest_free_ * elapsed);
-      if (closing0 + 2.0 * moved + shear * neighbours_.reach_max * elapsed > budget) break;
+      if (2.0 * moved + shear * neighbours_.reach_max * elapsed > room) break;
     }
     unfilter_group_pairs();
     substep_ = 0;
@@ -750,19 +787,53 @@ class Engine final : public Simulation {
   // The candidates whose gap is within the inner skin at t, in list order.
   void filter_group_pairs(double t) {
     auto& g = group_;
+    const auto m = static_cast<std::size_t>(g.st.size());
+    g.path.assign(m, 0.0);
+    g.filtered_at.assign(m, t);
+    g.stale.assign(m, 1);
+    g.in_pairs.assign(g.candidates.size(), 0);
+    select_group_pairs(t);
+  }
+
+  // The inner skin's Verlet rule per member, as the neighbour list's (neighbours.hpp): a member's share of how far
+  // a pair of it may have closed since its candidates were last filtered, the two largest bounding any pair.
+  double group_share(std::size_t k, double t) const {
+    return group_.path[k] + 0.5 * frame_.shear_rate() * inner_reach_ * (t - group_.filtered_at[k]);
+  }
+  double group_closing(double t) const {
+    return two_largest_sum(group_.path.size(), [&](std::size_t k) { return group_share(k, t); });
+  }
+  // Filters again the candidates of the members whose share exceeds target/2, so that group_closing ≤ target.
+  void refilter_group_pairs(double t, double target) {
+    auto& g = group_;
+    for (std::size_t k = 0; k < g.path.size(); ++k) g.stale[k] = group_share(k, t) > 0.5 * target;
+    unfilter_group_pairs();
+    select_group_pairs(t);
+  }
+  // pairs: in list order, each candidate of a stale member within the inner skin at t, and those of the others
+  // that were; the stale members start their paths afresh.
+  void select_group_pairs(double t) {
+    auto& g = group_;
     const double sh = box_.offset(t);
     g.pairs.clear();
     g.pair_of.clear();
     for (std::size_t k = 0; k < g.candidates.size(); ++k) {
       const auto& p = g.candidates[k];
-      const double reach = g.st.radius(p.i) + g.st.radius(p.j) + inner_skin_;
-      if (p.active || p.pending || separation_sq(g.st, p, sh) < reach * reach) {
+      if (g.stale[p.i] || g.stale[p.j]) {
+        const double reach = g.st.radius(p.i) + g.st.radius(p.j) + inner_skin_;
+        g.in_pairs[k] = p.active || p.pending || separation_sq(g.st, p, sh) < reach * reach;
+      }
+      if (g.in_pairs[k]) {
         g.pairs.push_back(p);
         g.pair_of.push_back(k);
       }
     }
-    g.path.assign(static_cast<std::size_t>(g.st.size()), 0.0);
-    g.filtered_at = t;
+    for (std::size_t k = 0; k < g.stale.size(); ++k)
+      if (g.stale[k]) {
+        g.path[k] = 0.0;
+        g.filtered_at[k] = t;
+        g.stale[k] = 0;
+      }
   }
 
   void unfilter_group_pairs() {
@@ -873,8 +944,10 @@ class Engine final : public Simulation {
     std::vector<std::size_t> pair_of;       // each one's place among the candidates
     Vec3Array acc0, jerk;                   // their gravity rows
     std::vector<std::uint32_t> members;     // global index of each row, ascending
-    std::vector<double> path;               // m, per row, since the last filter
-    double filtered_at = 0.0;               // s
+    std::vector<double> path;               // m, per row, since its candidates were last filtered
+    std::vector<double> filtered_at;        // s, per row, when they were
+    std::vector<std::uint8_t> stale;        // per row: filter its candidates now
+    std::vector<std::uint8_t> in_pairs;     // per candidate: among pairs
   };
 
   void check_finite() const {
@@ -927,6 +1000,7 @@ class Engine final : public Simulation {
   std::vector<double> dv_, direct_dv_, path_, group_speed_;  // m s^-1, m s^-1, m, m s^-1
   Vec3Array forcing_, forcing_rate_, base_acc_, free_pos_, free_vel_, free_spin_;
   double fastest_free_ = 0.0;                                // m s^-1
+  std::int64_t paper_until_ = -1;                             // fast mode takes paper steps before this step
   std::int64_t substep_ = 0;                                 // RK4 step of the busy group within the fast step
   double inner_skin_ = 0.0, inner_reach_ = 0.0;              // m, paper mode's skin and 2 r_max + it
 };

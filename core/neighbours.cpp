@@ -5,107 +5,174 @@
 
 namespace ringsim {
 
+namespace {
+
+bool before(const ContactPair& a, const ContactPair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; }
+bool same(const ContactPair& a, const ContactPair& b) { return a.i == b.i && a.j == b.j; }
+
+// Particles binned in x-y cells of side ≥ reach (the layer is thin); with fewer than 3 cells a row, one cell.
+class CellGrid {
+ public:
+  CellGrid(const ParticleState& st, const ShearingBox& box, double reach)
+      : box_(box), reach_(reach), cells_(static_cast<int>(box.L / reach)), cell_(box.L / std::max(cells_, 1)) {
+    if (cells_ < 3) return;
+    head_.assign(static_cast<std::size_t>(cells_) * cells_, -1);
+    next_.assign(static_cast<std::size_t>(st.size()), -1);
+    for (Eigen::Index i = 0; i < st.size(); ++i) {
+      const auto c = static_cast<std::size_t>(index(st.pos(i, 0))) * cells_ + index(st.pos(i, 1));
+      next_[static_cast<std::size_t>(i)] = head_[c];
+      head_[c] = static_cast<int>(i);
+    }
+  }
+
+  // f(j) for each particle j whose nearest image may lie within reach of particle i at shear offset s (i itself
+  // included). With only three cells a row, the shifted y range of a boundary column can meet a cell twice, so j
+  // may come twice.
+  template <class F>
+  void near(const ParticleState& st, double s, Eigen::Index i, F&& f) const {
+    if (cells_ < 3) {
+      for (Eigen::Index j = 0; j < st.size(); ++j) f(j);
+      return;
+    }
+    const int cx = index(st.pos(i, 0));
+    const double yi = st.pos(i, 1);
+    for (int ox = -1; ox <= 1; ++ox) {
+      // A column across the x boundary is seen through the sheared image, so its y range is shifted by ∓s.
+      int gx = cx + ox;
+      double y_shift = 0.0;  // y of the image column seen from i, minus y of the stored column
+      if (gx < 0) {
+        gx += cells_;
+        y_shift = s;  // seen from the left edge, the right column is the −L image, at y + s
+      } else if (gx >= cells_) {
+        gx -= cells_;
+        y_shift = -s;
+      }
+      const int lo = static_cast<int>(std::floor((yi - y_shift - reach_ + box_.half) / cell_));
+      const int hi = static_cast<int>(std::floor((yi - y_shift + reach_ + box_.half) / cell_));
+      for (int gy = lo; gy <= hi; ++gy) {
+        const int wy = ((gy % cells_) + cells_) % cells_;
+        for (int j = head_[static_cast<std::size_t>(gx) * cells_ + wy]; j >= 0; j = next_[static_cast<std::size_t>(j)])
+          f(static_cast<Eigen::Index>(j));
+      }
+    }
+  }
+
+ private:
+  int index(double c) const {
+    const int k = static_cast<int>(std::floor((c + box_.half) / cell_));
+    return ((k % cells_) + cells_) % cells_;
+  }
+
+  const ShearingBox& box_;
+  double reach_;  // m
+  int cells_;
+  double cell_;   // m
+  std::vector<int> head_, next_;
+};
+
+// Appends (min, max) of i and j to out when their nearest-image gap at shear offset s is below skin.
+void consider(const ParticleState& st, const ShearingBox& box, double s, double skin, Eigen::Index i, Eigen::Index j,
+              std::vector<ContactPair>& out) {
+  double dx = st.pos(i, 0) - st.pos(j, 0), dy = st.pos(i, 1) - st.pos(j, 1), dvy = 0.0;
+  const double dz = st.pos(i, 2) - st.pos(j, 2);
+  box.nearest(s, dx, dy, dvy);
+  const double reach = st.radius(i) + st.radius(j) + skin;
+  if (dx * dx + dy * dy + dz * dz < reach * reach) {
+    ContactPair p;
+    p.i = static_cast<std::uint32_t>(std::min(i, j));
+    p.j = static_cast<std::uint32_t>(std::max(i, j));
+    out.push_back(p);
+  }
+}
+
+}  // namespace
+
 void NeighbourList::rebuild(const ParticleState& st, const ShearingBox& box, double t) {
   const auto n = st.size();
   const double s = box.offset(t);
-  const double half = box.half, L = box.L;
+  const CellGrid grid(st, box, reach_max);
   std::vector<ContactPair> fresh;
   fresh.reserve(pairs.size() + static_cast<std::size_t>(n));
-
-  auto consider = [&](Eigen::Index i, Eigen::Index j) {
-    double dx = st.pos(i, 0) - st.pos(j, 0), dy = st.pos(i, 1) - st.pos(j, 1), dvy = 0.0;
-    const double dz = st.pos(i, 2) - st.pos(j, 2);
-    box.nearest(s, dx, dy, dvy);
-    const double reach = st.radius(i) + st.radius(j) + skin;
-    if (dx * dx + dy * dy + dz * dz < reach * reach) {
-      ContactPair p;
-      p.i = static_cast<std::uint32_t>(std::min(i, j));
-      p.j = static_cast<std::uint32_t>(std::max(i, j));
-      fresh.push_back(p);
-    }
-  };
-
-  const int cells = static_cast<int>(L / reach_max);
-  if (cells < 3) {
-    for (Eigen::Index i = 0; i < n; ++i)
-      for (Eigen::Index j = i + 1; j < n; ++j) consider(i, j);
-  } else {
-    // Cells in x and y (the layer is thin); a column across the x boundary is seen through the
-    // sheared image, so its y range is shifted by ∓s.
-    const double cell = L / cells;
-    auto index = [&](double c) {
-      const int k = static_cast<int>(std::floor((c + half) / cell));
-      return ((k % cells) + cells) % cells;
-    };
-    std::vector<int> head(static_cast<std::size_t>(cells) * cells, -1), next(static_cast<std::size_t>(n), -1);
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const auto c = static_cast<std::size_t>(index(st.pos(i, 0))) * cells + index(st.pos(i, 1));
-      next[static_cast<std::size_t>(i)] = head[c];
-      head[c] = static_cast<int>(i);
-    }
-    for (Eigen::Index i = 0; i < n; ++i) {
-      const std::size_t first = fresh.size();  // i's pairs, (i, j > i): sorted by j below, the list stays sorted
-      const int cx = index(st.pos(i, 0));
-      const double yi = st.pos(i, 1);
-      for (int ox = -1; ox <= 1; ++ox) {
-        int gx = cx + ox;
-        double y_shift = 0.0;  // y of the image column seen from i, minus y of the stored column
-        if (gx < 0) {
-          gx += cells;
-          y_shift = s;  // seen from the left edge, the right column is the −L image, at y + s
-        } else if (gx >= cells) {
-          gx -= cells;
-          y_shift = -s;
-        }
-        const int lo = static_cast<int>(std::floor((yi - y_shift - reach_max + half) / cell));
-        const int hi = static_cast<int>(std::floor((yi - y_shift + reach_max + half) / cell));
-        for (int gy = lo; gy <= hi; ++gy) {
-          const int wy = ((gy % cells) + cells) % cells;
-          for (int j = head[static_cast<std::size_t>(gx) * cells + wy]; j >= 0; j = next[static_cast<std::size_t>(j)])
-            if (j > i) consider(i, j);
-        }
-      }
-      std::sort(fresh.begin() + static_cast<std::ptrdiff_t>(first), fresh.end(),
-                [](const auto& a, const auto& b) { return a.j < b.j; });
-    }
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const std::size_t first = fresh.size();  // i's pairs (i, j > i): sorted by j below, the list stays sorted
+    grid.near(st, s, i, [&](Eigen::Index j) {
+      if (j > i) consider(st, box, s, skin, i, j, fresh);
+    });
+    std::sort(fresh.begin() + static_cast<std::ptrdiff_t>(first), fresh.end(),
+              [](const auto& a, const auto& b) { return a.j < b.j; });
   }
-  // Sorted by (i, j) either way. With only three cells a row, the shifted y range of a boundary column can meet a cell twice.
-  fresh.erase(std::unique(fresh.begin(), fresh.end(), [](const auto& a, const auto& b) { return a.i == b.i && a.j == b.j; }),
-              fresh.end());
+  fresh.erase(std::unique(fresh.begin(), fresh.end(), same), fresh.end());
 
   // Carry the contact history over (both lists are sorted by (i, j)); a pair in contact is always
   // within the skin, so no history is lost.
   auto old = pairs.begin();
   for (auto& p : fresh) {
-    while (old != pairs.end() && (old->i < p.i || (old->i == p.i && old->j < p.j))) ++old;
-    if (old != pairs.end() && old->i == p.i && old->j == p.j) p = *old;
+    while (old != pairs.end() && before(*old, p)) ++old;
+    if (old != pairs.end() && same(*old, p)) p = *old;
   }
   pairs.swap(fresh);
   path.assign(static_cast<std::size_t>(n), 0.0);
-  max_path = 0.0;
-  built_at = t;
+  found_at.assign(static_cast<std::size_t>(n), t);
   valid = true;
 }
 
-void NeighbourList::advance(const ParticleState& st, double shear_rate, double dt, double t) {
-  const auto n = st.size();
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double ux = st.vel(i, 0), uy = st.vel(i, 1) + shear_rate * st.pos(i, 0), uz = st.vel(i, 2);
-    double& p = path[static_cast<std::size_t>(i)];
-    p += std::sqrt(ux * ux + uy * uy + uz * uz) * dt;
-    max_path = std::max(max_path, p);
+std::int64_t NeighbourList::refresh(const ParticleState& st, const ShearingBox& box, double t, double shear_rate,
+                                    double target) {
+  const auto n = static_cast<std::size_t>(st.size());
+  std::vector<std::uint8_t> stale(n, 0);
+  std::vector<Eigen::Index> requery;
+  for (std::size_t i = 0; i < n; ++i)
+    if (share(i, shear_rate, t) > 0.5 * target) {
+      stale[i] = 1;
+      requery.push_back(static_cast<Eigen::Index>(i));
+    }
+  if (requery.empty()) return 0;
+  // Past a quarter of the particles, one pass over all (each pair examined once) costs less than the merge.
+  if (4 * requery.size() > n) {
+    rebuild(st, box, t);
+    return static_cast<std::int64_t>(n);
   }
-  // Two particles close their gap by at most both paths plus the shear across ≤ reach_max;
-  // half the skin is kept in reserve for the velocity change within a step.
-  if (closing(shear_rate, t) > 0.5 * skin) valid = false;
+  const double s = box.offset(t);
+  const CellGrid grid(st, box, reach_max);
+  std::vector<ContactPair> found;
+  for (const Eigen::Index i : requery)
+    grid.near(st, s, i, [&](Eigen::Index j) {
+      if (j != i) consider(st, box, s, skin, i, j, found);
+    });
+  std::sort(found.begin(), found.end(), before);
+  found.erase(std::unique(found.begin(), found.end(), same), found.end());
+
+  // The stale particles' pairs are replaced by those found (history carried over); the others' are kept.
+  std::vector<ContactPair> merged;
+  merged.reserve(pairs.size() + found.size());
+  auto f = found.begin();
+  for (const auto& p : pairs) {
+    for (; f != found.end() && before(*f, p); ++f) merged.push_back(*f);
+    if (f != found.end() && same(*f, p)) {
+      merged.push_back(p);
+      ++f;
+    } else if (!stale[p.i] && !stale[p.j]) {
+      merged.push_back(p);
+    }  // else: a stale particle's pair now beyond the skin, so neither in contact nor pending
+  }
+  merged.insert(merged.end(), f, found.end());
+  pairs.swap(merged);
+  for (const Eigen::Index i : requery) {
+    path[static_cast<std::size_t>(i)] = 0.0;
+    found_at[static_cast<std::size_t>(i)] = t;
+  }
+  return static_cast<std::int64_t>(requery.size());
 }
 
-void NeighbourList::add_paths(const std::vector<double>& increment, double shear_rate, double t) {
-  for (std::size_t i = 0; i < path.size(); ++i) {
-    path[i] += increment[i];
-    max_path = std::max(max_path, path[i]);
+void NeighbourList::advance(const ParticleState& st, double shear_rate, double dt) {
+  for (Eigen::Index i = 0; i < st.size(); ++i) {
+    const double ux = st.vel(i, 0), uy = st.vel(i, 1) + shear_rate * st.pos(i, 0), uz = st.vel(i, 2);
+    path[static_cast<std::size_t>(i)] += std::sqrt(ux * ux + uy * uy + uz * uz) * dt;
   }
-  if (closing(shear_rate, t) > 0.5 * skin) valid = false;
+}
+
+void NeighbourList::add_paths(const std::vector<double>& increment) {
+  for (std::size_t i = 0; i < path.size(); ++i) path[i] += increment[i];
 }
 
 }  // namespace ringsim

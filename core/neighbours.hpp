@@ -1,10 +1,13 @@
 #pragma once
 // Verlet list of contact candidates with per-pair contact history, built from a cell grid.
 //
-// A pair is listed when its nearest-image gap is below `skin`. The list stays valid while no
-// unlisted pair can have closed its gap: the bound is each particle's path length relative to
-// the shear flow since the build, plus the shear between two particles near contact.
+// A pair is listed when its nearest-image gap is below `skin` at the later of the two times its particles' pairs
+// were last found. Since then the pair closed its gap by at most both particles' paths relative to the shear flow
+// plus the shear between two particles near contact, i.e. by at most share(i) + share(j). The list holds every pair
+// closer than skin − closing(), and a particle whose share grows is re-queried alone (refresh): the cost follows
+// each particle's own speed, not the fastest one's.
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -23,22 +26,45 @@ struct ContactPair {
   float onset_speed = 0;  // m s^-1, approach speed at a touch caught up inside the last step (rk4_onset), else 0
 };
 
+// The sum of the two largest of share(k) over k < n, 0 for none: with each particle's share of how far a pair of
+// it may have closed, the most any pair may have closed (m).
+template <class Share>
+double two_largest_sum(std::size_t n, Share&& share) {
+  double first = 0.0, second = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const double q = share(k);
+    second = std::max(second, std::min(first, q));
+    first = std::max(first, q);
+  }
+  return first + second;
+}
+
 struct NeighbourList {
-  std::vector<ContactPair> pairs;
-  double skin = 0.0;         // m
-  double reach_max = 0.0;    // m, 2 r_max + skin
-  double built_at = 0.0;     // s
+  std::vector<ContactPair> pairs;  // sorted by (i, j)
+  double skin = 0.0;               // m
+  double reach_max = 0.0;          // m, 2 r_max + skin
   bool valid = false;
-  std::vector<double> path;  // m, per particle, path length relative to the shear flow since the build
-  double max_path = 0.0;     // m
+  std::vector<double> path;        // m, per particle, path length relative to the shear flow since its pairs were found
+  std::vector<double> found_at;    // s, per particle, when its pairs were last found
 
   void rebuild(const ParticleState& st, const ShearingBox& box, double t);
+  // Re-finds the pairs of the particles whose share exceeds target/2, so that closing() ≤ target after it (a full
+  // rebuild when that is most of them). Returns the number of particles re-queried.
+  std::int64_t refresh(const ParticleState& st, const ShearingBox& box, double t, double shear_rate, double target);
   // Called after every step with the new state; dt in s, shear_rate = (3/2)Ω (0 inertial).
-  void advance(const ParticleState& st, double shear_rate, double dt, double t);
+  void advance(const ParticleState& st, double shear_rate, double dt);
   // Fast mode: each particle's path (m) over the step just taken, measured by the caller.
-  void add_paths(const std::vector<double>& increment, double shear_rate, double t);
-  // How far (m) two particles may have closed their gap since the build, by time t.
-  double closing(double shear_rate, double t) const { return 2.0 * max_path + shear_rate * reach_max * (t - built_at); }
+  void add_paths(const std::vector<double>& increment);
+  // Particle i's part (m) of how far a pair of it may have closed its gap by time t: its path plus half the shear
+  // across reach_max since its pairs were found (the pair's shear term, since the later of its two finds, is at
+  // most the mean of its particles' halves).
+  double share(std::size_t i, double shear_rate, double t) const {
+    return path[i] + 0.5 * shear_rate * reach_max * (t - found_at[i]);
+  }
+  // How far (m) any two particles may have closed their gap since their pairs were found.
+  double closing(double shear_rate, double t) const {
+    return two_largest_sum(path.size(), [&](std::size_t i) { return share(i, shear_rate, t); });
+  }
 };
 
 }  // namespace ringsim

@@ -23,6 +23,7 @@ struct Checkpoint {
   double gravity_t0 = 0.0;            // s
   Vec3Array gravity_acc, gravity_jerk;
   std::vector<ImpactEvent> impacts;   // onsets not yet drained
+  std::int64_t paper_until = -1;      // fast mode: steps before this one are paper mode's (an aggregate holds most)
   Counters counters;
 };
 

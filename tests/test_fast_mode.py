@@ -143,6 +143,34 @@ def test_dense_layer_in_fast_mode():
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.velocities, b.velocities)
 
 
+def test_an_aggregate_holding_every_particle_takes_paper_steps():
+    """Where the gap test finds nearly every particle busy (≥ 85 %: here one pre-assembled aggregate of all 80),
+    fast mode takes the next 8 gravity intervals as paper mode's steps: over 0.05 orbit (2000 steps, 40 a gravity
+    interval) one fast step in every 320 steps, every particle-step busy, and the trajectories of paper mode to
+    rounding (measured 1.8e-15 m). A checkpoint taken within such a span resumes bit for bit."""
+    from test_hard_aggregates import L_ROT, N_ROT, RG_ROT, aggregate_scene, aggregate_sim
+
+    scene = aggregate_scene(N_ROT, L_ROT, RG_ROT, dt_orbits=0.001)
+    fast = aggregate_sim(scene.with_values({"stepping": "fast"}))
+    paper = aggregate_sim(scene.with_values({"stepping": "paper"}))
+    steps = round(0.05 * fast.derived["steps_per_orbit"])
+    fast.advance(steps // 2 + 30)
+    saved = fast.checkpoint()
+    fast.advance(steps - steps // 2 - 30)
+    paper.advance(steps)
+    resumed = aggregate_sim(scene.with_values({"stepping": "fast"}))
+    resumed.restore(saved)
+    resumed.advance(steps - steps // 2 - 30)
+    assert np.array_equal(resumed.positions, fast.positions) and np.array_equal(resumed.velocities, fast.velocities)
+    c = fast.counters
+    assert c["fast_steps"] == -(-steps // (8 * 40)) and c["free_particle_steps"] == 0
+    assert c["busy_particle_steps"] == N_ROT * steps
+    assert c["impacts"] == paper.counters["impacts"] > 100
+    assert np.max(np.abs(fast.positions - paper.positions)) <= 1e-12 * L_ROT
+    # a synchronous aggregate rests in the rotating frame: velocities against the box's shear velocity scale
+    assert np.max(np.abs(fast.velocities - paper.velocities)) <= 1e-12 * fast.derived["Omega"] * L_ROT
+
+
 def test_absurd_speed_stops_naming_the_particle():
     """1e308 m/s: fast mode moves the particle exactly by ~1e308 m, beyond any meaningful image; the run stops at
     that step naming it (paper mode's RK4 overflows instead: test_hard_stability)."""

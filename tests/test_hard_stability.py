@@ -347,9 +347,10 @@ def _work(counters: dict[str, float]) -> dict[str, float]:
 
 
 def _events(counters: dict[str, float]) -> dict[str, float]:
-    """The counters of what happened (a restore rebuilds the neighbour list once more, which adds to the list
-    rebuilds and pair evaluations but changes no force)."""
-    return {k: v for k, v in _work(counters).items() if k not in ("neighbour_rebuilds", "contact_pair_evaluations")}
+    """The counters of what happened (a restore rebuilds the neighbour list once more, which changes its later
+    rebuilds, refreshes and pair evaluations but no force)."""
+    bookkeeping = ("neighbour_rebuilds", "neighbour_refreshes", "contact_pair_evaluations")
+    return {k: v for k, v in _work(counters).items() if k not in bookkeeping}
 
 
 def test_dense_run_repeats_bit_for_bit(dense: DenseRun) -> None:

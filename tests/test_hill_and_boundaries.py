@@ -489,6 +489,42 @@ def test_neighbour_list_misses_no_contact():
     assert touching > 100 and across > 0  # the check saw many contacts, some through the sheared boundary
 
 
+def test_refreshing_the_fastest_particles_pairs_equals_rebuilding_the_list_every_step():
+    """The list re-queries only the particles that moved most (core/neighbours.hpp). With 20 of 500 particles at
+    5 mm/s among a layer at ~0.4 mm/s, most of its updates are such partial refreshes (162 against 55 full
+    rebuilds, measured); a run whose list is rebuilt from scratch at every step (a restore before each step)
+    follows it bit for bit over 4000 steps (0.1 orbit) in paper mode, whose forces do not depend on what the list
+    holds beyond the overlapping pairs. A missed pair would leave its contact force out of the first run (checked:
+    a refresh that drops the pairs it finds fails here)."""
+    scene = Scene(
+        a_km=130000.0,
+        seed=5,
+        stepping="paper",
+        gravity=Gravity(enabled=False),
+        impacts=Impacts(restitution="constant", eps_n=EPS_N),
+    )
+    sim = Simulation(scene)
+    vel = sim.velocities.copy()
+    fast = np.arange(0, 500, 25)
+    direction = np.random.default_rng(1).normal(size=(fast.size, 3))
+    direction[:, 2] *= 0.1  # mostly in the plane, where the others are
+    vel[fast] += 5e-3 * direction / np.linalg.norm(direction, axis=1, keepdims=True)
+    sim.set_state(sim.positions, vel, sim.spins)
+    rebuilt = Simulation(scene)
+    rebuilt.set_state(sim.positions, vel, sim.spins)
+    steps = 4000
+    sim.advance(steps)
+    for _ in range(steps):
+        rebuilt.restore(rebuilt.checkpoint())
+        rebuilt.advance(1)
+    assert np.array_equal(sim.positions, rebuilt.positions)
+    assert np.array_equal(sim.velocities, rebuilt.velocities)
+    c = sim.counters
+    assert c["neighbour_refreshes"] > 2 * c["neighbour_rebuilds"]
+    assert rebuilt.counters["neighbour_rebuilds"] == steps
+    assert c["impacts"] >= 150  # the fast particles met others on the way
+
+
 def test_a_particle_crossing_several_boxes_in_one_step_stays_in_the_box():
     """A (physically absurd) particle that crosses the box several times within one step is wrapped by as many
     images, not one: in free space it stays on its straight line modulo L (to rounding of x·1e-15), inside the box,

@@ -447,8 +447,9 @@ def load_checkpoint(path: Path, identity: str) -> tuple[dict[str, Any], dict[str
     if saved != identity:
         raise ValueError(f"checkpoint {path} belongs to another scene or settings; remove it or run with --force")
     core = {k[5:]: v for k, v in arrays.items() if k.startswith("core/")}
-    for key in ("step", "gravity_valid", "gravity_t0"):
-        core[key] = core[key].item()
+    for key in ("step", "gravity_valid", "gravity_t0", "paper_until"):
+        if key in core:  # paper_until: absent from checkpoints of earlier versions
+            core[key] = core[key].item()
     core["counters"] = json.loads(str(arrays.pop("core_counters")))
     rest = {k: v for k, v in arrays.items() if not k.startswith("core/")}
     return core, rest, int(rest.pop("sample_index"))

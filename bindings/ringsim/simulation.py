@@ -86,7 +86,7 @@ class Simulation:
     @property
     def counters(self) -> dict[str, float]:
         """Work counters: steps, impacts (contact onsets), contact and gravity pair evaluations,
-        gravity refreshes, neighbour-list rebuilds, max_overlap (ξ/(r_i + r_j)), wall_seconds."""
+        gravity refreshes, neighbour-list rebuilds and partial refreshes, max_overlap (ξ/(r_i + r_j)), wall_seconds."""
         return dict(self._sim.counters)
 
     @property

@@ -39,6 +39,7 @@ py::dict counters_dict(const Counters& c) {
   d["gravity_pair_evaluations"] = c.gravity_pair_evaluations;
   d["gravity_refreshes"] = c.gravity_refreshes;
   d["neighbour_rebuilds"] = c.neighbour_rebuilds;
+  d["neighbour_refreshes"] = c.neighbour_refreshes;
   d["onset_splits"] = c.onset_splits;
   d["onset_catch_ups"] = c.onset_catch_ups;
   d["max_overlap"] = c.max_overlap;
@@ -76,6 +77,7 @@ Counters counters_from(const py::dict& d) {
   auto i64_or_zero = [&](const char* k) { return d.contains(k) ? i64(k) : std::int64_t{0}; };
   c.deep_onsets = i64_or_zero("deep_onsets");
   c.onset_catch_ups = i64_or_zero("onset_catch_ups");
+  c.neighbour_refreshes = i64_or_zero("neighbour_refreshes");
   c.busy_particle_steps = i64_or_zero("busy_particle_steps");
   c.free_particle_steps = i64_or_zero("free_particle_steps");
   c.fast_steps = i64_or_zero("fast_steps");
@@ -128,6 +130,7 @@ py::dict checkpoint_dict(const Checkpoint& c) {
   d["impact_i"] = impacts[0];
   d["impact_j"] = impacts[1];
   d["impact_speed"] = impacts[2];
+  d["paper_until"] = c.paper_until;
   d["counters"] = counters_dict(c.counters);
   return d;
 }
@@ -172,6 +175,8 @@ Checkpoint checkpoint_from(const py::dict& d) {
     throw std::invalid_argument("checkpoint impact arrays have inconsistent lengths");
   for (py::ssize_t k = 0; k < sp.size(); ++k) c.impacts.push_back({ii.at(k), jj.at(k), sp.at(k)});
   c.counters = counters_from(d["counters"].cast<py::dict>());
+  // absent from checkpoints written before fast mode took paper steps in aggregates: a fast step first
+  c.paper_until = d.contains("paper_until") ? d["paper_until"].cast<std::int64_t>() : -1;
   return c;
 }
 
