@@ -38,14 +38,25 @@ struct PairPath {
   }
 };
 
-// Time s ∈ [0, h] at which the path reaches |r| = reach, for |r0| ≥ reach > |r1|: bisected to a few ulps of h.
+// Time s ∈ [0, h] at which the path reaches |r| = reach, for |r0| ≥ reach > |r1|: Newton's method on
+// |r(s)|² − reach² from the chord's root, inside the bracket it shrinks (a bisection wherever Newton would leave
+// it, e.g. at a grazing touch), until its step is below 1e-13 h (then exact to rounding: it converges
+// quadratically). Some 4-6 evaluations against bisection's 56.
 inline double path_touch(const PairPath& path, double reach) {
+  const double reach2 = reach * reach, g0 = path.r0.squaredNorm() - reach2, g1 = path.r1.squaredNorm() - reach2;
   double lo = 0.0, hi = path.h;
-  for (int it = 0; it < 56; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (path.position(mid).squaredNorm() > reach * reach ? lo : hi) = mid;
+  double s = g0 > 0.0 ? path.h * g0 / (g0 - g1) : 0.0;
+  for (int it = 0; it < 100; ++it) {
+    const Vec3 r = path.position(s);
+    const double g = r.squaredNorm() - reach2;
+    (g > 0.0 ? lo : hi) = s;
+    double next = s - g / (2.0 * r.dot(path.velocity(s)));
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    const bool done = std::abs(next - s) <= 1e-13 * path.h;
+    s = next;
+    if (done) break;
   }
-  return hi;
+  return s;
 }
 
 // The pair's bodies: radii (m), masses (kg), spins at the step's start and end (rad s^-1, inertial, rotating-frame
