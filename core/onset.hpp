@@ -15,6 +15,7 @@
 // touch.
 
 #include <cmath>
+#include <limits>
 
 #include "contacts.hpp"
 #include "state.hpp"
@@ -39,22 +40,22 @@ struct PairPath {
 };
 
 // Time s ∈ [0, h] at which the path reaches |r| = reach, for |r0| ≥ reach > |r1|: Newton's method on
-// |r(s)|² − reach² from the chord's root, inside the bracket it shrinks (a bisection wherever Newton would leave
-// it, e.g. at a grazing touch), until its step is below 1e-13 h (then exact to rounding: it converges
-// quadratically). Some 4-6 evaluations against bisection's 56.
+// g(s) = |r(s)|² − reach² from the chord's root, inside the bracket it shrinks (a bisection wherever Newton would
+// leave it, e.g. at a grazing touch), until g is at its rounding (4 ulps of reach²: no s does better) or the
+// bracket is below 1e-15 h.
 inline double path_touch(const PairPath& path, double reach) {
   const double reach2 = reach * reach, g0 = path.r0.squaredNorm() - reach2, g1 = path.r1.squaredNorm() - reach2;
+  const double converged = 4.0 * std::numeric_limits<double>::epsilon() * reach2;
   double lo = 0.0, hi = path.h;
   double s = g0 > 0.0 ? path.h * g0 / (g0 - g1) : 0.0;
   for (int it = 0; it < 100; ++it) {
     const Vec3 r = path.position(s);
     const double g = r.squaredNorm() - reach2;
+    if (std::abs(g) <= converged) break;
     (g > 0.0 ? lo : hi) = s;
-    double next = s - g / (2.0 * r.dot(path.velocity(s)));
-    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    const bool done = std::abs(next - s) <= 1e-13 * path.h;
-    s = next;
-    if (done) break;
+    if (hi - lo <= 1e-15 * path.h) break;
+    s -= g / (2.0 * r.dot(path.velocity(s)));
+    if (!(s > lo && s < hi)) s = 0.5 * (lo + hi);
   }
   return s;
 }
