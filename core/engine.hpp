@@ -216,10 +216,11 @@ class Engine final : public Simulation {
   // Fast mode's list skin, in paper mode's: a wider skin lets the list last a fast step (its extra pairs cost only
   // the gap test, once per fast step; the busy group keeps paper mode's skin, inner_skin_).
   static constexpr double fast_skin = 4.0;
-  // A gap test that finds this fraction of the particles busy (an aggregate holds most of the box) makes the next
-  // gravity intervals paper mode's steps: fast mode's step would cost more for the same RK4 of nearly everything
-  // (the wider list, the group's copies, the test itself).
-  static constexpr double paper_fraction = 0.85;
+  // A gap test that finds this fraction of the particles busy (aggregates hold most of the box) makes the next
+  // gravity intervals paper mode's steps: fast mode's step costs more there for the same RK4 of most particles (the
+  // wider list, the group's copies, the test itself). Measured in the standard layer at 145 000 km: fast mode's
+  // step took 0.97 of paper mode's time at busy 0.53, 1.13 at 0.59 and 1.2 at 0.89.
+  static constexpr double paper_fraction = 0.6;
   static constexpr std::int64_t paper_intervals = 8;
 
   // The list's skin (m); a change takes effect at the next rebuild, which it makes the next step's.

@@ -144,7 +144,7 @@ def test_dense_layer_in_fast_mode():
 
 
 def test_an_aggregate_holding_every_particle_takes_paper_steps():
-    """Where the gap test finds nearly every particle busy (≥ 85 %: here one pre-assembled aggregate of all 80),
+    """Where the gap test finds most particles busy (≥ 60 %: here one pre-assembled aggregate of all 80),
     fast mode takes the next 8 gravity intervals as paper mode's steps: over 0.05 orbit (2000 steps, 40 a gravity
     interval) one fast step in every 320 steps, every particle-step busy, and the trajectories of paper mode to
     rounding (measured 1.8e-15 m). A checkpoint taken within such a span resumes bit for bit."""
