@@ -180,8 +180,7 @@ class Engine final : public Simulation {
     // The next step rebuilds the list around this history; forces sum over overlapping pairs in
     // (i, j) order whatever the list holds besides, so the run continues bit for bit.
     neighbours_.pairs = c.contacts;
-    std::sort(neighbours_.pairs.begin(), neighbours_.pairs.end(),
-              [](const auto& a, const auto& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; });
+    std::sort(neighbours_.pairs.begin(), neighbours_.pairs.end(), pair_order);
     neighbours_.valid = false;
     impact_log_ = c.impacts;
     paper_until_ = c.paper_until;
@@ -604,8 +603,7 @@ class Engine final : public Simulation {
     step_ += taken;
     counters_.steps += taken;
     ++counters_.fast_steps;
-    const auto busy = std::count(busy_.begin(), busy_.end(), std::uint8_t{1});
-    if (static_cast<double>(busy) >= paper_fraction * static_cast<double>(st_.size()))
+    if (static_cast<double>(group_.members.size()) >= paper_fraction * static_cast<double>(st_.size()))
       paper_until_ = (step_ / setup_.steps_per_gravity + paper_intervals) * setup_.steps_per_gravity;
     check_escaped();
     box_.wrap(st_, time());
@@ -770,10 +768,11 @@ class Engine final : public Simulation {
         double& path = path_[g.members[static_cast<std::size_t>(k)]];
         path += step_path;
         longest = std::max(longest, path);
-        g.path[static_cast<std::size_t>(k)] += step_path;
+        g.moved.path[static_cast<std::size_t>(k)] += step_path;
         before = now;
       }
-      if (group_closing(t + h) > 0.5 * inner_skin_) refilter_group_pairs(t + h, 0.25 * inner_skin_);
+      if (g.moved.closing(shear, inner_reach_, t + h) > 0.5 * inner_skin_)
+        refilter_group_pairs(t + h, 0.25 * inner_skin_);
       const double elapsed = static_cast<double>(s) * h;
       const double moved = std::max(longest, fastest_free_ * elapsed);
       if (2.0 * moved + shear * neighbours_.reach_max * elapsed > room) break;
@@ -789,25 +788,18 @@ class Engine final : public Simulation {
   void filter_group_pairs(double t) {
     auto& g = group_;
     const auto m = static_cast<std::size_t>(g.st.size());
-    g.path.assign(m, 0.0);
-    g.filtered_at.assign(m, t);
+    g.moved.reset(m, t);
     g.stale.assign(m, 1);
     g.in_pairs.assign(g.candidates.size(), 0);
     select_group_pairs(t);
   }
 
-  // The inner skin's Verlet rule per member, as the neighbour list's (neighbours.hpp): a member's share of how far
-  // a pair of it may have closed since its candidates were last filtered, the two largest bounding any pair.
-  double group_share(std::size_t k, double t) const {
-    return group_.path[k] + 0.5 * frame_.shear_rate() * inner_reach_ * (t - group_.filtered_at[k]);
-  }
-  double group_closing(double t) const {
-    return two_largest_sum(group_.path.size(), [&](std::size_t k) { return group_share(k, t); });
-  }
-  // Filters again the candidates of the members whose share exceeds target/2, so that group_closing ≤ target.
+  // Filters again the candidates of the members whose share of the closing (the neighbour list's rule per member,
+  // neighbours.hpp) exceeds target/2, so that the group's closing is at most target after it.
   void refilter_group_pairs(double t, double target) {
     auto& g = group_;
-    for (std::size_t k = 0; k < g.path.size(); ++k) g.stale[k] = group_share(k, t) > 0.5 * target;
+    for (std::size_t k = 0; k < g.stale.size(); ++k)
+      g.stale[k] = g.moved.share(k, frame_.shear_rate(), inner_reach_, t) > 0.5 * target;
     unfilter_group_pairs();
     select_group_pairs(t);
   }
@@ -831,8 +823,7 @@ class Engine final : public Simulation {
     }
     for (std::size_t k = 0; k < g.stale.size(); ++k)
       if (g.stale[k]) {
-        g.path[k] = 0.0;
-        g.filtered_at[k] = t;
+        g.moved.restart(k, t);
         g.stale[k] = 0;
       }
   }
@@ -945,8 +936,7 @@ class Engine final : public Simulation {
     std::vector<std::size_t> pair_of;       // each one's place among the candidates
     Vec3Array acc0, jerk;                   // their gravity rows
     std::vector<std::uint32_t> members;     // global index of each row, ascending
-    std::vector<double> path;               // m, per row, since its candidates were last filtered
-    std::vector<double> filtered_at;        // s, per row, when they were
+    PathShares moved;                       // per row, since its candidates were last filtered (reach inner_reach_)
     std::vector<std::uint8_t> stale;        // per row: filter its candidates now
     std::vector<std::uint8_t> in_pairs;     // per candidate: among pairs
   };

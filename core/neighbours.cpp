@@ -7,7 +7,6 @@ namespace ringsim {
 
 namespace {
 
-bool before(const ContactPair& a, const ContactPair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; }
 bool same(const ContactPair& a, const ContactPair& b) { return a.i == b.i && a.j == b.j; }
 
 // Particles binned in x-y cells of side ≥ reach (the layer is thin); with fewer than 3 cells a row, one cell.
@@ -107,12 +106,11 @@ void NeighbourList::rebuild(const ParticleState& st, const ShearingBox& box, dou
   // within the skin, so no history is lost.
   auto old = pairs.begin();
   for (auto& p : fresh) {
-    while (old != pairs.end() && before(*old, p)) ++old;
+    while (old != pairs.end() && pair_order(*old, p)) ++old;
     if (old != pairs.end() && same(*old, p)) p = *old;
   }
   pairs.swap(fresh);
-  path.assign(static_cast<std::size_t>(n), 0.0);
-  found_at.assign(static_cast<std::size_t>(n), t);
+  moved.reset(static_cast<std::size_t>(n), t);
   valid = true;
 }
 
@@ -122,7 +120,7 @@ std::int64_t NeighbourList::refresh(const ParticleState& st, const ShearingBox& 
   std::vector<std::uint8_t> stale(n, 0);
   std::vector<Eigen::Index> requery;
   for (std::size_t i = 0; i < n; ++i)
-    if (share(i, shear_rate, t) > 0.5 * target) {
+    if (moved.share(i, shear_rate, reach_max, t) > 0.5 * target) {
       stale[i] = 1;
       requery.push_back(static_cast<Eigen::Index>(i));
     }
@@ -139,7 +137,7 @@ std::int64_t NeighbourList::refresh(const ParticleState& st, const ShearingBox& 
     grid.near(st, s, i, [&](Eigen::Index j) {
       if (j != i) consider(st, box, s, skin, i, j, found);
     });
-  std::sort(found.begin(), found.end(), before);
+  std::sort(found.begin(), found.end(), pair_order);
   found.erase(std::unique(found.begin(), found.end(), same), found.end());
 
   // The stale particles' pairs are replaced by those found (history carried over); the others' are kept.
@@ -147,7 +145,7 @@ std::int64_t NeighbourList::refresh(const ParticleState& st, const ShearingBox& 
   merged.reserve(pairs.size() + found.size());
   auto f = found.begin();
   for (const auto& p : pairs) {
-    for (; f != found.end() && before(*f, p); ++f) merged.push_back(*f);
+    for (; f != found.end() && pair_order(*f, p); ++f) merged.push_back(*f);
     if (f != found.end() && same(*f, p)) {
       merged.push_back(p);
       ++f;
@@ -157,22 +155,19 @@ std::int64_t NeighbourList::refresh(const ParticleState& st, const ShearingBox& 
   }
   merged.insert(merged.end(), f, found.end());
   pairs.swap(merged);
-  for (const Eigen::Index i : requery) {
-    path[static_cast<std::size_t>(i)] = 0.0;
-    found_at[static_cast<std::size_t>(i)] = t;
-  }
+  for (const Eigen::Index i : requery) moved.restart(static_cast<std::size_t>(i), t);
   return static_cast<std::int64_t>(requery.size());
 }
 
 void NeighbourList::advance(const ParticleState& st, double shear_rate, double dt) {
   for (Eigen::Index i = 0; i < st.size(); ++i) {
     const double ux = st.vel(i, 0), uy = st.vel(i, 1) + shear_rate * st.pos(i, 0), uz = st.vel(i, 2);
-    path[static_cast<std::size_t>(i)] += std::sqrt(ux * ux + uy * uy + uz * uz) * dt;
+    moved.path[static_cast<std::size_t>(i)] += std::sqrt(ux * ux + uy * uy + uz * uz) * dt;
   }
 }
 
 void NeighbourList::add_paths(const std::vector<double>& increment) {
-  for (std::size_t i = 0; i < path.size(); ++i) path[i] += increment[i];
+  for (std::size_t i = 0; i < moved.path.size(); ++i) moved.path[i] += increment[i];
 }
 
 }  // namespace ringsim

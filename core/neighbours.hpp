@@ -26,26 +26,46 @@ struct ContactPair {
   float onset_speed = 0;  // m s^-1, approach speed at a touch caught up inside the last step (rk4_onset), else 0
 };
 
-// The sum of the two largest of share(k) over k < n, 0 for none: with each particle's share of how far a pair of
-// it may have closed, the most any pair may have closed (m).
-template <class Share>
-double two_largest_sum(std::size_t n, Share&& share) {
-  double first = 0.0, second = 0.0;
-  for (std::size_t k = 0; k < n; ++k) {
-    const double q = share(k);
-    second = std::max(second, std::min(first, q));
-    first = std::max(first, q);
+// The list's order: by i, then j.
+inline bool pair_order(const ContactPair& a, const ContactPair& b) { return a.i != b.i ? a.i < b.i : a.j < b.j; }
+
+// The Verlet rule per particle, for pairs within `reach` (m): each particle's path relative to the shear flow since
+// its pairs were last found (m) and when that was (s). Its share of how far a pair of it may have closed by t is its
+// path plus half the shear across reach since then (the pair's shear term, since the later of its two finds, is at
+// most the mean of its particles' halves); the two largest shares bound every pair.
+struct PathShares {
+  std::vector<double> path;   // m
+  std::vector<double> since;  // s
+
+  void reset(std::size_t n, double t) {
+    path.assign(n, 0.0);
+    since.assign(n, t);
   }
-  return first + second;
-}
+  void restart(std::size_t i, double t) {
+    path[i] = 0.0;
+    since[i] = t;
+  }
+  double share(std::size_t i, double shear_rate, double reach, double t) const {
+    return path[i] + 0.5 * shear_rate * reach * (t - since[i]);
+  }
+  // How far (m) any pair may have closed its gap since its particles' pairs were found.
+  double closing(double shear_rate, double reach, double t) const {
+    double first = 0.0, second = 0.0;
+    for (std::size_t i = 0; i < path.size(); ++i) {
+      const double q = share(i, shear_rate, reach, t);
+      second = std::max(second, std::min(first, q));
+      first = std::max(first, q);
+    }
+    return first + second;
+  }
+};
 
 struct NeighbourList {
   std::vector<ContactPair> pairs;  // sorted by (i, j)
   double skin = 0.0;               // m
   double reach_max = 0.0;          // m, 2 r_max + skin
   bool valid = false;
-  std::vector<double> path;        // m, per particle, path length relative to the shear flow since its pairs were found
-  std::vector<double> found_at;    // s, per particle, when its pairs were last found
+  PathShares moved;                // per particle, since its pairs were found (reach reach_max)
 
   void rebuild(const ParticleState& st, const ShearingBox& box, double t);
   // Re-finds the pairs of the particles whose share exceeds target/2, so that closing() ≤ target after it (a full
@@ -55,16 +75,8 @@ struct NeighbourList {
   void advance(const ParticleState& st, double shear_rate, double dt);
   // Fast mode: each particle's path (m) over the step just taken, measured by the caller.
   void add_paths(const std::vector<double>& increment);
-  // Particle i's part (m) of how far a pair of it may have closed its gap by time t: its path plus half the shear
-  // across reach_max since its pairs were found (the pair's shear term, since the later of its two finds, is at
-  // most the mean of its particles' halves).
-  double share(std::size_t i, double shear_rate, double t) const {
-    return path[i] + 0.5 * shear_rate * reach_max * (t - found_at[i]);
-  }
   // How far (m) any two particles may have closed their gap since their pairs were found.
-  double closing(double shear_rate, double t) const {
-    return two_largest_sum(path.size(), [&](std::size_t i) { return share(i, shear_rate, t); });
-  }
+  double closing(double shear_rate, double t) const { return moved.closing(shear_rate, reach_max, t); }
 };
 
 }  // namespace ringsim
