@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -58,6 +59,12 @@ struct ContactWork {
   std::vector<ImpactEvent>* impacts = nullptr;      // receives the onsets
   std::vector<Overlap>* overlaps = nullptr;  // scratch, kept by the caller (none: allocated per call)
   std::vector<double>* committed_d2 = nullptr;  // receives every listed pair's d² (m²) at a piece start
+  // At a piece start, receives the pairs (places in the list, ascending) closer than reach + near_gap (m).
+  std::vector<std::uint32_t>* near = nullptr;
+  double near_gap = 0.0;
+  // In stages 2-4: the only pairs that may overlap (such a `near` list, when the caller has bounded how far the
+  // stage moved every pair since); none: every listed pair is examined.
+  const std::vector<std::uint32_t>* only = nullptr;
 };
 
 // Time s ∈ (0, h] at which two spheres on R(s) = R0 + V0 s + A0 s²/2 first touch (|R| = reach),
@@ -81,17 +88,30 @@ inline double first_touch(const Vec3& r0, const Vec3& v0, const Vec3& a0, double
   return std::numeric_limits<double>::infinity();
 }
 
-// The overlapping pairs of the list, in list order, into the first entries of `overlaps` (returns how many); at
-// a piece start (commit) the others end their contacts. Branch-free, so that the many listed pairs that do not
-// touch cost no mispredicted jumps.
-inline std::size_t find_overlaps(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
-                                 const ShearingBox& box, double s, Stage stage,
-                                 std::vector<Overlap>& overlaps, std::vector<double>* committed_d2) {
-  if (overlaps.size() < pairs.size()) overlaps.resize(pairs.size());  // never shrunk: no refilling
-  const bool record = stage == Stage::commit && committed_d2;
-  if (record) committed_d2->resize(pairs.size());
-  std::size_t found = 0;
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
+// The overlapping pairs of the list (or of its places `only`, ascending), in list order, into the first entries of
+// `overlaps` (returns how many); at a piece start (commit) the others end their contacts, and `near` receives the
+// pairs closer than reach + near_gap. Branch-free, so that the many listed pairs that do not touch cost no
+// mispredicted jumps; one loop per kind of pass (Subset: over `only`; Commit: a piece start).
+template <bool Subset, bool Commit>
+std::size_t overlaps_of(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
+                        const ShearingBox& box, double s, std::vector<Overlap>& overlaps, const ContactWork& work) {
+  double* d2_out = nullptr;
+  std::uint32_t* near = nullptr;
+  if constexpr (Commit) {
+    if (work.committed_d2) {
+      work.committed_d2->resize(pairs.size());
+      d2_out = work.committed_d2->data();
+    }
+    if (work.near) {
+      work.near->resize(pairs.size());
+      near = work.near->data();
+    }
+  }
+  std::size_t found = 0, close = 0;
+  const std::size_t count = Subset ? work.only->size() : pairs.size();
+  for (std::size_t q = 0; q < count; ++q) {
+    std::size_t k = q;
+    if constexpr (Subset) k = (*work.only)[q];
     auto& p = pairs[k];
     const auto i = p.i, j = p.j;
     double dx = pos(i, 0) - pos(j, 0), dy = pos(i, 1) - pos(j, 1);
@@ -100,15 +120,30 @@ inline std::size_t find_overlaps(std::vector<ContactPair>& pairs, const Particle
     const double reach = st.radius(i) + st.radius(j);
     const double d2 = dx * dx + dy * dy + dz * dz;
     const bool touching = d2 < reach * reach;
-    if (record) (*committed_d2)[k] = d2;
-    if (stage == Stage::commit) {
+    if constexpr (Commit) {
+      if (d2_out) d2_out[k] = d2;
       p.active = p.active && touching;
       p.pending = p.pending && touching;
+      if (near) {
+        const double limit = reach + work.near_gap;
+        near[close] = static_cast<std::uint32_t>(k);
+        close += d2 < limit * limit;
+      }
     }
     overlaps[found] = {static_cast<std::uint32_t>(k), static_cast<float>(n), dx, dy, dz, d2};
     found += touching;
   }
+  if (near) work.near->resize(close);
   return found;
+}
+
+inline std::size_t find_overlaps(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
+                                 const ShearingBox& box, double s, Stage stage, std::vector<Overlap>& overlaps,
+                                 const ContactWork& work) {
+  if (overlaps.size() < pairs.size()) overlaps.resize(pairs.size());  // never shrunk: no refilling
+  if (stage == Stage::commit) return overlaps_of<false, true>(pairs, st, pos, box, s, overlaps, work);
+  if (work.only) return overlaps_of<true, false>(pairs, st, pos, box, s, overlaps, work);
+  return overlaps_of<false, false>(pairs, st, pos, box, s, overlaps, work);
 }
 
 // The friction of one contact (eqs. 16-18): a force `force` (N) along −ct on i and +ct on j, and the torques of
@@ -150,10 +185,11 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
                         const Vec3Array& vel, const Vec3Array& spin, const ShearingBox& box, double s,
                         double frame_spin, double omega0_sq, const Restitution& restitution, const Friction& friction,
                         Stage stage, Vec3Array& acc, Vec3Array& dspin, ContactWork& work) {
-  work.pair_evaluations += static_cast<std::int64_t>(pairs.size());
+  const bool subset = stage != Stage::commit && work.only;
+  work.pair_evaluations += static_cast<std::int64_t>(subset ? work.only->size() : pairs.size());
   std::vector<Overlap> own;
   std::vector<Overlap>& overlaps = work.overlaps ? *work.overlaps : own;
-  const std::size_t found = find_overlaps(pairs, st, pos, box, s, stage, overlaps, work.committed_d2);
+  const std::size_t found = find_overlaps(pairs, st, pos, box, s, stage, overlaps, work);
   for (std::size_t n = 0; n < found; ++n) {
     const Overlap& o = overlaps[n];
     const std::size_t k = o.k;

@@ -206,10 +206,13 @@ class Engine final : public Simulation {
   static constexpr double onset_margin = 1e-7;  // dt: a first piece ends this far past the touch
   static constexpr double onset_accept = 1e-6;  // dt: a touch this close to a piece start needs no split
   static constexpr int max_fast_redos = 3;      // then the whole box is the busy group
-  // RK4 steps in a fast step at most (a fifth of an impact at 50 steps per impact): longer steps make more
-  // particles busy (the gap test's horizon), shorter ones pay the per-step bookkeeping more often; measured on
-  // the standard layer at 130 000 km, 10 costs least (busy particle-steps 35 % of paper mode's at 40, 16 % at 10).
-  static constexpr std::int64_t max_fast_step = 10;
+  static constexpr double near_margin = 3.0;    // near_subset's gap, in what a step closes at the start's speeds
+  // RK4 steps in a fast step at most (two fifths of an impact at 50 steps per impact): longer steps make more
+  // particles busy (the gap test's horizon), shorter ones pay the per-step bookkeeping more often. Measured with
+  // the straight-line gap test (the least of 5 alternating runs, 0.5 orbit of the standard layer at 130 000 km):
+  // 10, 20, 40 steps took 0.98, 0.87, 0.87 s/orbit at busy 0.070, 0.090, 0.130; the quick survey's scene at
+  // 146 000 km (5 seeds × 12 orbits) 38.6, 35.6, 35.0 s; N = 5000 19.3, 18.6, 18.6 s/orbit (medians of 3).
+  static constexpr std::int64_t max_fast_step = 20;
   static constexpr double skin_budget = 0.75;   // of the skin, closable within a fast step (the rest: one RK4 step)
   static constexpr double list_reserve = 0.5;   // of the budget: the list's closing at a fast step's start, at most
   // Fast mode's list skin, in paper mode's: a wider skin lets the list last a fast step (its extra pairs cost only
@@ -278,6 +281,7 @@ class Engine final : public Simulation {
     work.step = setup_.dt;
     work.overlaps = &overlaps_;
     work.committed_d2 = &committed_d2_;
+    near_subset(p, t, stage, work);
     add_contact_forces(*target_.pairs, *target_.st, p, v, w, box_, box_.offset(t), frame_.frame_spin(), omega0_sq_,
                        restitution_, friction_, stage, acc, dw_, work);
     counters_.contact_pair_evaluations += work.pair_evaluations;
@@ -290,6 +294,36 @@ class Engine final : public Simulation {
       counters_.max_overlap_step = step_ + substep_;
     }
     counters_.max_onset_speed = std::max(counters_.max_onset_speed, work.max_onset_speed);
+  }
+
+  // The pairs a stage may find overlapping. At a piece start every listed pair is examined and those closer than
+  // reach + g kept, g = near_margin times what the fastest particle and the shear close within a step. A stage
+  // at t moved each row from the piece start by Δp = u − shear x Δt ŷ (u its displacement relative to the shear
+  // flow), so a pair's separation by at most |u_i| + |u_j| + shear Δt d: a pair at d ≥ reach + g cannot overlap
+  // while 2 u_max + shear Δt (2 r_max + g) < g, and the stage then examines the kept pairs alone (else all). The
+  // same pairs overlap either way, in the same order: the forces are bit for bit the same. Measured on the
+  // standard layer, paper mode: at 130 000 km a third of the pair evaluations; at 145 000 km, aggregated, the
+  // subset held 86 % of the listed pairs (most neighbours lie within millimetres) and cost more than it saved.
+  void near_subset(const Vec3Array& p, double t, Stage stage, ContactWork& work) {
+    const ParticleState& st = *target_.st;
+    const double shear = frame_.shear_rate(), reach_max = inner_reach_ - inner_skin_;
+    if (stage == Stage::commit) {
+      near_time_ = t;
+      near_gap_ = near_margin * (2.0 * fastest_drift(st, shear) + shear * reach_max) * setup_.dt;
+      work.near = &near_pairs_;
+      work.near_gap = near_gap_;
+      return;
+    }
+    // where most listed pairs are near (aggregates), the subset would not pay for the check
+    if (stage == Stage::probe || 4 * near_pairs_.size() > 3 * target_.pairs->size()) return;
+    const double dt = t - near_time_;
+    double u2 = 0.0;  // m²
+    for (Eigen::Index k = 0; k < st.size(); ++k) {
+      const double ux = p(k, 0) - st.pos(k, 0), uy = p(k, 1) - st.pos(k, 1) + shear * st.pos(k, 0) * dt,
+                   uz = p(k, 2) - st.pos(k, 2);
+      u2 = std::max(u2, ux * ux + uy * uy + uz * uz);
+    }
+    if (2.0 * std::sqrt(u2) + shear * dt * (reach_max + near_gap_) <= (1.0 - 1e-6) * near_gap_) work.only = &near_pairs_;
   }
 
   // One step of dt. A contact that starts inside a step turns its damping force on at once
@@ -649,10 +683,10 @@ class Engine final : public Simulation {
       const auto& p = pairs[k];
       const PairMotion m = motion_of(st_, base_acc_, p, sh);
       const double jerk_difference = (forcing_rate_.row(p.i) - forcing_rate_.row(p.j)).norm();
-      gap_[k] = m.r0.norm() - m.reach;
-      own_closing_[k] = test.closing(m.v0, m.a0, jerk_difference);
+      gap_[k] = test.straight_gap(m.r0, m.v0, m.reach);
+      own_closing_[k] = test.curving(m.v0, m.a0, jerk_difference);
       // A contact's relative speed is bounded by its approach speed and what its spring holds (ω0 ξ).
-      contact_speed_[k] = m.v0.norm() + m.a0.norm() * horizon + omega0 * std::max(0.0, -gap_[k]);
+      contact_speed_[k] = m.v0.norm() + m.a0.norm() * horizon + omega0 * std::max(0.0, m.reach - m.r0.norm());
     };
     // Most pairs are passed over from their separation alone (far_bound); the others get the exact test.
     for (std::size_t k = 0; k < pairs.size(); ++k) {
@@ -980,13 +1014,16 @@ class Engine final : public Simulation {
   std::vector<PairPath> onset_paths_;     // rk4_onset: each newly met pair's path and bodies over the step
   std::vector<PairBodies> onset_bodies_;
   std::vector<double> committed_d2_;      // m², each target pair's d² at the last piece start
+  std::vector<std::uint32_t> near_pairs_;  // the target pairs within reach + near_gap_ at the last piece start
+  double near_time_ = 0.0, near_gap_ = 0.0;  // s, m
   StepTarget target_ = whole_target();
   // Fast mode's scratch, allocated once and resized per step.
   BusyGroup group_;
   std::vector<std::uint8_t> busy_, touch_;
   std::vector<std::size_t> touching_;                        // the listed pairs the gap test's first pass keeps
   std::vector<std::uint32_t> local_;                         // row of each busy particle in the group
-  std::vector<double> gap_, own_closing_, contact_speed_;    // m, m, m s^-1 per listed pair (gap NaN: not evaluated)
+  // Per listed pair: its straight path's closest gap (m; NaN: not evaluated), curving (m), contact speed (m s^-1).
+  std::vector<double> gap_, own_closing_, contact_speed_;
   std::vector<double> separation_sq_;                        // m², per listed pair
   std::vector<double> dv_, direct_dv_, path_, group_speed_;  // m s^-1, m s^-1, m, m s^-1
   Vec3Array forcing_, forcing_rate_, base_acc_, free_pos_, free_vel_, free_spin_;

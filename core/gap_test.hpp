@@ -1,12 +1,14 @@
 #pragma once
 // Fast mode's conservative gap test: can two particles touch within a horizon H?
 //
-// Their separation R(s) moves by at most |V0| H + |A0| H²/2 + |Ȧ| H³/6 (+ higher orders, (ΩH)^4 smaller),
-// where A0 is the relative acceleration without contact forces (Hill terms and gravity's expansion) and
-// Ȧ its rate: d/dt of the Hill terms is bounded by 2Ω|A| + 3Ω²|V|, and gravity contributes the jerk
-// difference. A particle in contact may in addition change its velocity by up to dv (the caller's bound
-// from its contacts); a pair is called able to touch when its gap is within `safety` times all that.
+// Their separation R(s) departs from the straight line R0 + V0 s by at most |A0| H²/2 + |Ȧ| H³/6 (+ higher
+// orders, (ΩH)^4 smaller), where A0 is the relative acceleration without contact forces (Hill terms and
+// gravity's expansion) and Ȧ its rate: d/dt of the Hill terms is bounded by 2Ω|A| + 3Ω²|V|, and gravity
+// contributes the jerk difference. A particle in contact may in addition change its velocity by up to dv (the
+// caller's bound from its contacts). A pair is called able to touch when the line's closest approach within H
+// leaves a gap within `safety` times all that.
 
+#include <algorithm>
 #include <cmath>
 
 #include "state.hpp"
@@ -20,21 +22,34 @@ struct GapTest {
 
   // m: how far the pair may close its gap within H from its own motion.
   double closing(const Vec3& v0, const Vec3& a0, double jerk_difference) const {
-    const double h = horizon, v = v0.norm(), a = a0.norm();
-    const double rate = 2.0 * omega * a + 3.0 * omega * omega * v + jerk_difference;
-    return v * h + 0.5 * a * h * h + rate * h * h * h / 6.0;
+    return v0.norm() * horizon + curving(v0, a0, jerk_difference);
+  }
+  // m: how far the pair's path may depart within H from the straight line R0 + V0 s (closing() without V0 H).
+  double curving(const Vec3& v0, const Vec3& a0, double jerk_difference) const {
+    const double h = horizon, a = a0.norm();
+    const double rate = 2.0 * omega * a + 3.0 * omega * omega * v0.norm() + jerk_difference;
+    return 0.5 * a * h * h + rate * h * h * h / 6.0;
+  }
+  // m: the smallest gap |R0 + V0 s| − reach on the straight line over s in [0, H] (exact: the line's nearest
+  // point to the origin, clamped to the horizon). Most close neighbours in a sheared layer pass side by side, and
+  // their |V0| H, mostly shear along y, closes little of their gap.
+  double straight_gap(const Vec3& r0, const Vec3& v0, double reach) const {
+    const double vv = v0.squaredNorm();
+    const double s = vv > 0.0 ? std::clamp(-r0.dot(v0) / vv, 0.0, horizon) : 0.0;
+    return (r0 + s * v0).norm() - reach;
   }
   bool may_touch(double gap, double closing_own, double dv_sum) const {
     return gap <= safety * (closing_own + dv_sum * horizon);
   }
 };
 
-// The test "gap ≤ safety (closing + dv H)" from a pair's centre distance d alone, for passing over most pairs
-// cheaply: with u_max, a_max and j_max the largest speed relative to the shear flow, acceleration and jerk of any
-// particle, |V0| ≤ 2 u_max + shear d, |A0| ≤ 2 a_max, the jerk difference ≤ 2 j_max, and closing() grows with
-// each, so it is at most C0 + d shear (H + Ω² H³/2). A pair with d (1 − safety shear (H + Ω² H³/2)) > reach +
-// safety (C0 + dv H), with 5 % and 1e-9 of room for rounding, is one that the test lets go too. GapTest::may_touch
-// is the test with GapTest::safety; the onset prediction's is the one with safety 1 and Ω = 0.
+// The looser test "gap ≤ safety (closing + dv H)" (the straight line's closest approach within H leaves at least
+// gap − |V0| H) from a pair's centre distance d alone, for passing over most pairs cheaply: with u_max, a_max
+// and j_max the largest speed relative to the shear flow, acceleration and jerk of any particle, |V0| ≤ 2 u_max +
+// shear d, |A0| ≤ 2 a_max, the jerk difference ≤ 2 j_max, and closing() grows with each, so it is at most C0 + d
+// shear (H + Ω² H³/2). A pair with d (1 − safety shear (H + Ω² H³/2)) > reach + safety (C0 + dv H), with 5 % and
+// 1e-9 of room for rounding, is one that the test lets go too. GapTest::may_touch is the test with
+// GapTest::safety; the onset prediction's is the looser one with safety 1 and Ω = 0.
 struct FarBound {
   double c0;            // m, the closing bound at d = 0
   double per_distance;  // 1, its growth with d

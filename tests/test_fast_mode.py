@@ -90,6 +90,44 @@ def test_free_motion_under_linear_gravity_matches_rk4():
     assert np.max(np.abs(fast.velocities - paper.velocities)) <= 1e-9 * np.max(np.abs(paper.velocities))
 
 
+def _pair_scene_and_state(gap: float, approach: float) -> tuple[Scene, np.ndarray, np.ndarray]:
+    """Two 1 m particles side by side in x at centre distance 2 m + gap, both on the shear flow, the outer one
+    moving towards the inner one at `approach` (m/s); no gravity, so the Hill terms alone curve their paths."""
+    scene = Scene(n_particles=2, tau=1e-4, gravity=Gravity(enabled=False), stepping="fast")
+    omega = Simulation(scene).derived["Omega"]
+    x = 2.0 + gap
+    pos = np.array([[0.0, 0.0, 0.0], [x, 0.0, 0.0]])
+    vel = np.array([[0.0, 0.0, 0.0], [-approach, -1.5 * omega * x, 0.0]])
+    return scene, pos, vel
+
+
+def test_the_gap_test_follows_the_straight_path():
+    """The shear carries neighbours past each other: a pair side by side at an 8 mm gap, whose relative speed
+    (1.5 Ω d, 4.0e-4 m/s) times the gravity interval (47.8 s) is 1.9 cm, cannot touch within it and is not
+    sub-stepped (the bound |V0| H made both busy for the whole interval, 80 particle-steps); the same pair also
+    approaching at 4e-4 m/s closes 1.9 cm of a 1.5 cm gap and is sub-stepped, its onset met as in paper mode."""
+    scene, pos, vel = _pair_scene_and_state(gap=0.008, approach=0.0)
+    passing = Simulation(scene)
+    passing.set_state(pos, vel, np.zeros((2, 3)))
+    steps = passing.derived["steps_per_gravity"]
+    passing.advance(steps)
+    c = passing.counters
+    assert c["busy_particle_steps"] == 0 and c["free_particle_steps"] == 2 * c["fast_steps"] > 0
+
+    scene, pos, vel = _pair_scene_and_state(gap=0.015, approach=4e-4)
+    runs = {}
+    for mode in ("fast", "paper"):
+        sim = Simulation(scene.with_values({"stepping": mode}))
+        sim.set_state(pos, vel, np.zeros((2, 3)))
+        sim.advance(steps)
+        runs[mode] = sim
+    fast, paper = runs["fast"], runs["paper"]
+    assert fast.counters["busy_particle_steps"] > 0
+    assert fast.counters["impacts"] == paper.counters["impacts"] == 1
+    assert fast.counters["deep_onsets"] == 0
+    assert np.max(np.abs(fast.positions - paper.positions)) <= 1e-12 * fast.derived["L"]
+
+
 def test_no_contact_is_met_late_over_a_run():
     """Half an orbit of the standard scene: every onset is no deeper than paper mode's first-step overlap."""
     sim = Simulation(Scene.standard(stepping="fast"))
@@ -136,8 +174,9 @@ def test_dense_layer_in_fast_mode():
         b.run(0.1)
     c = a.counters
     assert c["impacts"] > 500 and c["deep_onsets"] == 0
-    # dense: a real test of the busy group (measured 0.295 of the particle-steps busy, 0.305 with rk4_split)
-    assert c["busy_particle_steps"] > 0.25 * 200 * c["steps"]
+    # dense: a real test of the busy group (measured 0.160 of the particle-steps busy; 0.295 with the gap test
+    # that bounded the straight path by |V0| H too)
+    assert c["busy_particle_steps"] > 0.12 * 200 * c["steps"]
     peak = free_impact_peak_overlap(c["max_onset_speed"], scene.derived["omega0"]) / 2.0
     assert 0.85 * peak <= c["max_overlap"] <= 1.1 * peak
     assert np.array_equal(a.positions, b.positions) and np.array_equal(a.velocities, b.velocities)

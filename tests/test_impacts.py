@@ -42,6 +42,23 @@ def test_head_on_restitution_matches_target(eps_n: float, omega0_over_omega: flo
     assert hit.eps == pytest.approx(eps_n, rel=1e-2)
 
 
+def test_later_stages_examine_only_the_pairs_near_contact() -> None:
+    """RK4's stages 2-4 examine only the listed pairs that the step's start found within reach + 3 times what
+    the fastest particle closes in a step (Engine::near_subset): in paper mode a listed pair at rest 10 cm apart
+    is examined once a step, at its start; the same pair approaching at 1e-3 m/s in all four stages once its gap
+    is within that, and its impact then realises the target eps_n as the head-on test does."""
+    scene = dataclasses.replace(free_scene(400.0, eps_n=0.5), stepping="paper")
+    resting = Simulation(
+        scene, positions=np.array([[0.0, 0.0, 0.0], [2.1, 0.0, 0.0]]), velocities=np.zeros((2, 3)), radii=[1.0, 1.0]
+    )
+    resting.advance(50)
+    assert resting.counters["contact_pair_evaluations"] == 50
+    hit = impact(scene)
+    c = hit.sim.counters
+    assert c["impacts"] == 1 and c["contact_pair_evaluations"] < 4 * c["steps"]
+    assert hit.eps == pytest.approx(0.5, rel=1e-2)
+
+
 @pytest.mark.parametrize("eps_n", (0.1, 0.5, 0.9))
 def test_plain_rk4_misses_what_the_onset_split_and_catch_up_recover(eps_n: float) -> None:
     """integrator="rk4" takes a damped contact that begins inside a step as it comes: its dashpot force jumps on in
