@@ -28,5 +28,7 @@ endif()
 # (gravity another ~2.5× faster) and results that differ in the last bits from a portable build.
 option(RINGSIM_NATIVE "Compile the core for this machine's CPU (-march=native)" OFF)
 if(RINGSIM_NATIVE)
-  target_compile_options(ringsim_core PRIVATE -march=native)
+  # PUBLIC: every unit that includes Eigen (the Python module too) must see the same vector width, since Eigen's
+  # alignment of what it allocates follows it (mixed, the module's arrays crashed the core).
+  target_compile_options(ringsim_core PUBLIC -march=native)
 endif()

@@ -249,3 +249,18 @@ def test_effect_table_has_the_stepping_row() -> None:
     assert row["relative_to"] == "standard"
     assert "error" in row or (row["s_per_orbit"] > 0 and row["ratio"] > 0)
     assert "stepping fast instead of paper" in bench.format_table(results)
+
+
+def test_speed_study_warms_the_aggregating_scene_until_it_aggregates() -> None:
+    """The speed study's 145 000 km state: fast mode for at least the minimum, then orbit by orbit until an orbit
+    finds the asked busy fraction or the maximum has passed (thresholds that always and never hold, on a small
+    layer); a maximum below the minimum is refused before any work."""
+    from ringsim.speed import SpeedSettings, prepared_aggregated
+
+    scene = Scene.standard(n_particles=60, gravity={"r_grav": 12.0})
+    state, done, fraction = prepared_aggregated(scene, 0.004, 0.01, busy=0.0)
+    assert done == 0.004 and 0.0 <= fraction <= 1.0 and state[0].shape == (60, 3)
+    _, done, fraction = prepared_aggregated(scene, 0.004, 0.01, busy=1.01)
+    assert done == pytest.approx(0.01) and fraction < 1.01
+    with pytest.raises(ValueError, match="'max_warm_orbits_145' = 5.0 is not allowed"):
+        SpeedSettings(max_warm_orbits_145=5.0).validate()

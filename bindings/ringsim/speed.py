@@ -1,7 +1,8 @@
 """Fast mode's speed against paper mode on the scenes of its targets (``ringsim bench --study speed``).
 
 Each scene is first brought to the state it is timed in by fast mode (the standard layer at 130 000 km after its
-hot start has cooled, the layer at 145 000 km once aggregates have formed), then paper mode, fast mode, fast mode
+hot start has cooled, the layer at 145 000 km once aggregates have formed: after 12 orbits, or as many more up to
+40 as it takes for an orbit to find half the particle-steps busy), then paper mode, fast mode, fast mode
 with mixed-precision gravity, and both modes with steps split at damped onsets (integrator "rk4_split", the most
 accurate, which the default "rk4_onset" repeats at the cost of whole steps) advance copies of that state,
 interleaved over the repeats so that a shared machine slows all alike; the table gives medians and ratios to paper
@@ -42,7 +43,11 @@ class SpeedSettings:
     """Sizes of the study; orbits in orbital periods."""
 
     warm_orbits_130: float = 3.0  # fast mode, to cool the hot start
-    warm_orbits_145: float = 12.0  # fast mode, until aggregates hold most particles
+    # fast mode, at least these orbits and then orbit by orbit until aggregates hold most particles (an orbit's
+    # busy fraction ≥ aggregated_busy, which paper steps give) or max_warm_orbits_145 have passed
+    warm_orbits_145: float = 12.0
+    max_warm_orbits_145: float = 40.0
+    aggregated_busy: float = 0.5
     timed_orbits: float = 0.05
     timed_orbits_large: float = 0.01  # N = 5000
     repeats: int = 3
@@ -53,6 +58,11 @@ class SpeedSettings:
             value = getattr(self, f.name)
             if not (value > 0 if f.name != "repeats" else isinstance(value, int) and value >= 1):
                 raise ValueError(f"speed setting '{f.name}' = {value!r} is not allowed: must be > 0 (repeats >= 1)")
+        if self.max_warm_orbits_145 < self.warm_orbits_145:
+            raise ValueError(
+                f"speed setting 'max_warm_orbits_145' = {self.max_warm_orbits_145!r} is not allowed: "
+                f"must be >= warm_orbits_145 = {self.warm_orbits_145!r}"
+            )
 
 
 def scenes() -> dict[str, Scene]:
@@ -69,6 +79,26 @@ def _prepared(scene: Scene, orbits: float) -> tuple[Any, Any, Any]:
     sim = Simulation(scene.with_values({"stepping": "fast"}))
     sim.run(orbits)
     return sim.positions.copy(), sim.velocities.copy(), sim.spins.copy()
+
+
+def prepared_aggregated(
+    scene: Scene, min_orbits: float, max_orbits: float, busy: float
+) -> tuple[tuple[Any, Any, Any], float, float]:
+    """The state of fast mode after at least min_orbits, then orbit by orbit until an orbit's busy fraction (its
+    particle-steps sub-stepped) reaches `busy` or max_orbits have passed; with the orbits run and that fraction."""
+    sim = Simulation(scene.with_values({"stepping": "fast"}))
+    done, step = 0.0, min_orbits
+    while True:
+        before = sim.counters
+        sim.run(step)
+        done += step
+        c = sim.counters
+        fraction = (c["busy_particle_steps"] - before["busy_particle_steps"]) / (
+            (c["steps"] - before["steps"]) * scene.n_particles
+        )
+        if fraction >= busy or done >= max_orbits:
+            return (sim.positions.copy(), sim.velocities.copy(), sim.spins.copy()), done, fraction
+        step = min(1.0, max_orbits - done)
 
 
 def _timed(scene: Scene, state: tuple[Any, Any, Any], orbits: float) -> dict[str, float]:
@@ -108,13 +138,17 @@ def peak_memory_mb(scene_overrides: Sequence[str], orbits: float) -> float:
 def speed_study(settings: SpeedSettings | None = None, memory: bool = True) -> dict[str, Any]:
     settings = settings or SpeedSettings()
     settings.validate()
-    warm = {"a = 130 000 km": settings.warm_orbits_130, "a = 145 000 km": settings.warm_orbits_145}
     rows: dict[str, Any] = {}
     for name, scene in scenes().items():
         large = scene.n_particles > 1000
         orbits = settings.timed_orbits_large if large else settings.timed_orbits
-        warm_orbits = warm.get(name, 0.002)  # the unwarmed scenes: a few steps past the initial conditions
-        state = _prepared(scene, warm_orbits)
+        if name == "a = 145 000 km":
+            state, warm_orbits, _ = prepared_aggregated(
+                scene, settings.warm_orbits_145, settings.max_warm_orbits_145, settings.aggregated_busy
+            )
+        else:  # the unwarmed scenes: a few steps past the initial conditions
+            warm_orbits = settings.warm_orbits_130 if name == "a = 130 000 km" else 0.002
+            state = _prepared(scene, warm_orbits)
         samples: dict[str, list[dict[str, float]]] = {mode: [] for mode in MODES}
         for _ in range(settings.repeats):
             for mode, values in MODES.items():
@@ -158,6 +192,9 @@ def format_speed_table(result: dict[str, Any]) -> str:
                 f"{name:36s} {mode:30s} {m['s_per_orbit']:8.3f} {m['s_per_50_orbits']:9.1f} {m['speedup']:8.2f} "
                 f"{m['busy_fraction']:6.3f}"
             )
+    lines.append(
+        "timed after: " + ", ".join(f"{name} {row['warm_orbits']:g} orbits" for name, row in result["scenes"].items())
+    )
     lines.append(
         "N = 5000 over N = 500 per orbit: "
         + ", ".join(f"{mode} {ratio:.1f}x" for mode, ratio in result["n5000_over_n500"].items())
