@@ -12,6 +12,8 @@ The statistical equality over seeds and orbits is the validation benchmark (ring
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from test_hill_and_boundaries import hill_solution, periodic
@@ -126,6 +128,32 @@ def test_the_gap_test_follows_the_straight_path():
     assert fast.counters["impacts"] == paper.counters["impacts"] == 1
     assert fast.counters["deep_onsets"] == 0
     assert np.max(np.abs(fast.positions - paper.positions)) <= 1e-12 * fast.derived["L"]
+
+
+def test_a_contact_passed_down_a_chain_is_caught_and_the_step_redone():
+    """Newton's cradle: particle 0 hits the touching row 1-2-3 at 1 mm/s, and 4 waits 0.1 mm beyond 3. The gap
+    test passes the contacts' velocity changes on one link only, so it lets the pair (3, 4) go; the momentum
+    reaches 3 within the fast step and the pair overlaps at its end, which redoes the step with it in the busy
+    group (fast_redos). The run then equals paper mode's: the same impacts, counted once, and the same
+    trajectories to rounding (measured 3e-14 m)."""
+    from two_body import free_scene
+
+    base = dataclasses.replace(free_scene(400.0, eps_n=0.9), n_particles=5)
+    x = [-2.001, 0.0, 2.0 + 1e-9, 4.0 + 2e-9, 6.0 + 2e-9 + 1e-4]  # m
+    pos = np.array([[xx, 0.0, 0.0] for xx in x])
+    vel = np.zeros((5, 3))
+    vel[0, 0] = 1e-3
+    runs = {}
+    for mode in ("fast", "paper"):
+        sim = Simulation(dataclasses.replace(base, stepping=mode), positions=pos, velocities=vel, radii=[1.0] * 5)
+        sim.advance(400)
+        runs[mode] = sim
+    fast, paper = runs["fast"], runs["paper"]
+    assert fast.counters["fast_redos"] >= 1
+    assert fast.counters["impacts"] == paper.counters["impacts"] == 4
+    assert fast.counters["deep_onsets"] == 0
+    assert np.max(np.abs(fast.positions - paper.positions)) <= 1e-12
+    assert np.max(np.abs(fast.velocities - paper.velocities)) <= 1e-9 * 1e-3
 
 
 def test_no_contact_is_met_late_over_a_run():
