@@ -565,8 +565,7 @@ class Engine final : public Simulation {
     const ParticleState& st = *target_.st;
     const double sh = box_.offset(t), shear = frame_.shear_rate();
     // Most pairs are passed over from their separations alone (their d² from this piece's first stage, which rk4
-    // evaluated just before): the test below is GapTest's closing over h without its Ω terms and with safety 1,
-    // so FarBound's bound of it applies.
+    // evaluated just before): the test below is the one FarBound bounds with safety 1 and Ω = 0 (gap_test.hpp).
     const FarBound far(GapTest{h, 0.0}, fastest_drift(st, shear), largest_row(acc1_), 0.0, shear, 1.0);
     double earliest = std::numeric_limits<double>::infinity();
     const auto& pairs = *target_.pairs;

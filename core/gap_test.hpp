@@ -43,26 +43,29 @@ struct GapTest {
   }
 };
 
-// The looser test "gap ≤ safety (closing + dv H)" (the straight line's closest approach within H leaves at least
-// gap − |V0| H) from a pair's centre distance d alone, for passing over most pairs cheaply: with u_max, a_max
-// and j_max the largest speed relative to the shear flow, acceleration and jerk of any particle, |V0| ≤ 2 u_max +
-// shear d, |A0| ≤ 2 a_max, the jerk difference ≤ 2 j_max, and closing() grows with each, so it is at most C0 + d
-// shear (H + Ω² H³/2). A pair with d (1 − safety shear (H + Ω² H³/2)) > reach + safety (C0 + dv H), with 5 % and
-// 1e-9 of room for rounding, is one that the test lets go too. GapTest::may_touch is the test with
-// GapTest::safety; the onset prediction's is the looser one with safety 1 and Ω = 0.
+// GapTest::may_touch from a pair's centre distance d alone, for passing over most pairs cheaply. With u_max, a_max
+// and j_max the largest speed relative to the shear flow, acceleration and jerk of any particle: |V0| ≤ 2 u_max +
+// shear d, |A0| ≤ 2 a_max, the jerk difference ≤ 2 j_max; the straight line's closest approach leaves a gap of at
+// least d − reach − |V0| H, and curving() grows with |V0|, |A0| and the jerk, so it is at most C0 + d shear Ω² H³/2.
+// A pair with d (1 − shear H − safety shear Ω² H³/2) > reach + 2 u_max H + safety (C0 + dv H), with 5 % and 1e-9
+// of room for rounding, is one that the test lets go too. The onset prediction's test, "gap > |V0| h + |A0| h²/2",
+// is this bound's with safety 1 and Ω = 0 and no jerk.
 struct FarBound {
-  double c0;            // m, the closing bound at d = 0
-  double per_distance;  // 1, its growth with d
+  double straight;      // m, the straight line's closing bound at d = 0
+  double curve;         // m, curving()'s bound at d = 0
+  double per_distance;  // 1, their growth with d
   double horizon;       // s
   double safety;        // 1
   FarBound(const GapTest& test, double u_max, double a_max, double j_max, double shear, double safety_factor)
-      : c0(test.closing(Vec3(2.0 * u_max, 0.0, 0.0), Vec3(2.0 * a_max, 0.0, 0.0), 2.0 * j_max)),
-        per_distance(shear * (test.horizon + 0.5 * test.omega * test.omega * std::pow(test.horizon, 3))),
+      : straight(2.0 * u_max * test.horizon),
+        curve(test.curving(Vec3(2.0 * u_max, 0.0, 0.0), Vec3(2.0 * a_max, 0.0, 0.0), 2.0 * j_max)),
+        per_distance(shear * (test.horizon +
+                              safety_factor * 0.5 * test.omega * test.omega * std::pow(test.horizon, 3))),
         horizon(test.horizon),
         safety(safety_factor) {}
   bool holds(double separation_sq, double reach, double dv_sum) const {
-    const double beyond = (1.0 + 1e-9) * reach + 1.05 * safety * (c0 + dv_sum * horizon);
-    const double kept = 1.0 - 1.05 * safety * per_distance;
+    const double beyond = (1.0 + 1e-9) * reach + 1.05 * (straight + safety * (curve + dv_sum * horizon));
+    const double kept = 1.0 - 1.05 * per_distance;
     return kept > 0.0 && separation_sq * kept * kept > beyond * beyond;
   }
 };
