@@ -146,7 +146,7 @@ def speed_study(settings: SpeedSettings | None = None, memory: bool = True) -> d
             state, warm_orbits, _ = prepared_aggregated(
                 scene, settings.warm_orbits_145, settings.max_warm_orbits_145, settings.aggregated_busy
             )
-        else:  # the unwarmed scenes: a few steps past the initial conditions
+        else:  # 130 000 km cooled; the N scenes a few steps past the initial conditions
             warm_orbits = settings.warm_orbits_130 if name == "a = 130 000 km" else 0.002
             state = _prepared(scene, warm_orbits)
         samples: dict[str, list[dict[str, float]]] = {mode: [] for mode in MODES}
