@@ -671,7 +671,7 @@ class Engine final : public Simulation {
     touch_.assign(pairs.size(), 0);
     touching_.clear();
     gap_.resize(pairs.size());
-    own_closing_.resize(pairs.size());
+    curving_.resize(pairs.size());
     contact_speed_.resize(pairs.size());
     separation_sq_.resize(pairs.size());
     // The gap test's bound from separations alone: the largest speed relative to the shear flow, acceleration
@@ -683,7 +683,7 @@ class Engine final : public Simulation {
       const PairMotion m = motion_of(st_, base_acc_, p, sh);
       const double jerk_difference = (forcing_rate_.row(p.i) - forcing_rate_.row(p.j)).norm();
       gap_[k] = test.straight_gap(m.r0, m.v0, m.reach);
-      own_closing_[k] = test.curving(m.v0, m.a0, jerk_difference);
+      curving_[k] = test.curving(m.v0, m.a0, jerk_difference);
       // A contact's relative speed is bounded by its approach speed and what its spring holds (ω0 ξ).
       contact_speed_[k] = m.v0.norm() + m.a0.norm() * horizon + omega0 * std::max(0.0, m.reach - m.r0.norm());
     };
@@ -696,7 +696,7 @@ class Engine final : public Simulation {
         continue;
       }
       exact(k);
-      touch_[k] = p.active || test.may_touch(gap_[k], own_closing_[k], 0.0);
+      touch_[k] = p.active || test.may_touch(gap_[k], curving_[k], 0.0);
       if (touch_[k]) touching_.push_back(k);
     }
     // A contact changes i's velocity by at most 2 m_j/(m_i + m_j) times its relative speed; what j gains
@@ -724,7 +724,7 @@ class Engine final : public Simulation {
         if (far.holds(separation_sq_[k], st_.radius(p.i) + st_.radius(p.j), dv)) continue;
         exact(k);
       }
-      touch_[k] = test.may_touch(gap_[k], own_closing_[k], dv);
+      touch_[k] = test.may_touch(gap_[k], curving_[k], dv);
       if (touch_[k]) busy_[p.i] = busy_[p.j] = 1;
     }
     fastest_free_ = 0.0;
@@ -1022,7 +1022,7 @@ class Engine final : public Simulation {
   std::vector<std::size_t> touching_;                        // the listed pairs the gap test's first pass keeps
   std::vector<std::uint32_t> local_;                         // row of each busy particle in the group
   // Per listed pair: its straight path's closest gap (m; NaN: not evaluated), curving (m), contact speed (m s^-1).
-  std::vector<double> gap_, own_closing_, contact_speed_;
+  std::vector<double> gap_, curving_, contact_speed_;
   std::vector<double> separation_sq_;                        // m², per listed pair
   std::vector<double> dv_, direct_dv_, path_, group_speed_;  // m s^-1, m s^-1, m, m s^-1
   Vec3Array forcing_, forcing_rate_, base_acc_, free_pos_, free_vel_, free_spin_;

@@ -20,11 +20,7 @@ struct GapTest {
   double omega;    // s^-1, Ω (0 in an inertial frame)
   static constexpr double safety = 2.0;
 
-  // m: how far the pair may close its gap within H from its own motion.
-  double closing(const Vec3& v0, const Vec3& a0, double jerk_difference) const {
-    return v0.norm() * horizon + curving(v0, a0, jerk_difference);
-  }
-  // m: how far the pair's path may depart within H from the straight line R0 + V0 s (closing() without V0 H).
+  // m: how far the pair's path may depart within H from the straight line R0 + V0 s.
   double curving(const Vec3& v0, const Vec3& a0, double jerk_difference) const {
     const double h = horizon, a = a0.norm();
     const double rate = 2.0 * omega * a + 3.0 * omega * omega * v0.norm() + jerk_difference;
@@ -38,8 +34,9 @@ struct GapTest {
     const double s = vv > 0.0 ? std::clamp(-r0.dot(v0) / vv, 0.0, horizon) : 0.0;
     return (r0 + s * v0).norm() - reach;
   }
-  bool may_touch(double gap, double closing_own, double dv_sum) const {
-    return gap <= safety * (closing_own + dv_sum * horizon);
+  // gap: straight_gap(); curve: curving() (m); dv_sum: the pair's velocity changes from contacts (m s^-1).
+  bool may_touch(double gap, double curve, double dv_sum) const {
+    return gap <= safety * (curve + dv_sum * horizon);
   }
 };
 
