@@ -82,9 +82,8 @@ void arrange(const ParticleState& st, const ShearingBox& box, double r_grav, Gra
 template <class Real>
 void load(GravitySoa<Real>& g, const ParticleState& st, const std::vector<Eigen::Index>& order) {
   const auto n = static_cast<std::size_t>(st.size());
-  for (auto* v : {&g.x, &g.y, &g.z, &g.vx, &g.vy, &g.vz, &g.m, &g.r}) v->resize(n);
-  for (auto* v : {&g.pair_dx, &g.pair_dy, &g.pair_dz, &g.pair_w, &g.pair_q, &g.pair_n}) v->resize(n);
-  for (auto* v : {&g.ax, &g.ay, &g.az, &g.jx, &g.jy, &g.jz}) v->assign(n, Real(0));
+  if (g.x.size() != n) g.resize(n);
+  for (auto* v : {&g.ax, &g.ay, &g.az, &g.jx, &g.jy, &g.jz}) std::fill_n(v->data(), n, Real(0));
   for (std::size_t i = 0; i < n; ++i) {
     const auto k = order[i];
     g.x[i] = static_cast<Real>(st.pos(k, 0));

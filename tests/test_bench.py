@@ -264,3 +264,22 @@ def test_speed_study_warms_the_aggregating_scene_until_it_aggregates() -> None:
     assert done == pytest.approx(0.01) and fraction < 1.01
     with pytest.raises(ValueError, match="'max_warm_orbits_145' = 5.0 is not allowed"):
         SpeedSettings(max_warm_orbits_145=5.0).validate()
+
+
+def test_speed_study_times_the_gravity_sums_alone_once_per_refresh() -> None:
+    """The speed study's floor: gravity refreshes per orbit are one per ΔT (1000 at the paper's ΔT = 0.001
+    orbit, 200 at 0.005), and timing the sums alone leaves the given state as it was."""
+    from ringsim.simulation import Simulation
+    from ringsim.speed import gravity_alone, refreshes_per_orbit
+
+    assert refreshes_per_orbit(Scene.standard()) == pytest.approx(1000.0)
+    assert refreshes_per_orbit(Scene.standard().with_values({"gravity.dt_orbits": 0.005})) == pytest.approx(200.0)
+    scene = Scene.standard().with_values({"n_particles": 60, "gravity.r_grav": 12.0})
+    sim = Simulation(scene)
+    sim.advance(5)
+    state = (sim.positions.copy(), sim.velocities.copy(), sim.spins.copy())
+    kept = tuple(a.copy() for a in state)
+    seconds = gravity_alone(scene, state, min_seconds=0.01)
+    assert 0.0 < seconds < 0.01
+    for a, b in zip(state, kept, strict=True):
+        np.testing.assert_array_equal(a, b)

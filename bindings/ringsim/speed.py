@@ -8,6 +8,11 @@ accurate, which the default "rk4_onset" repeats at the cost of whole steps) adva
 interleaved over the repeats so that a shared machine slows all alike; the table gives medians and ratios to paper
 mode from the same repeats. Seconds per 50-orbit run are the measured seconds per orbit times 50. Peak memory is
 that of a separate ``ringsim run`` process (its sampling and output included).
+
+Beside the modes, the self-gravity sums alone (force and jerk, in double and in mixed precision) are timed on the
+same state, interleaved with them: every scheme that keeps the scene's ΔT and R_grav pays them once per ΔT, so
+their seconds per orbit are this machine's floor under any mode's cost, and paper mode's time over them bounds
+the speed-up any stepping scheme can reach over paper mode here.
 """
 
 from __future__ import annotations
@@ -110,7 +115,38 @@ def _timed(scene: Scene, state: tuple[Any, Any, Any], orbits: float) -> dict[str
     c = sim.counters
     per_orbit = {k: c[k] / orbits for k in ("contact_pair_evaluations", "gravity_pair_evaluations", "impacts")}
     busy = c["busy_particle_steps"] / (c["steps"] * len(state[0]))  # fraction of particle-steps sub-stepped
-    return {"s_per_orbit": wall / orbits, **per_orbit, "busy_fraction": busy}
+    pairs_per_refresh = c["gravity_pair_evaluations"] / max(c["gravity_refreshes"], 1)
+    return {
+        "s_per_orbit": wall / orbits,
+        **per_orbit,
+        "busy_fraction": busy,
+        "gravity_pairs_per_refresh": pairs_per_refresh,
+    }
+
+
+def gravity_alone(scene: Scene, state: tuple[Any, Any, Any], min_seconds: float = 0.2) -> float:
+    """Seconds per refresh of the self-gravity sums alone (force and jerk, eq. A.5) on `state`, the median of
+    three timings of at least min_seconds / 3 each."""
+    sim = Simulation(scene)
+    sim.set_state(*state)
+    sim.gravity_field()  # sizes the scratch and sorts the rows once, as a running simulation has
+    timings = []
+    for _ in range(3):
+        count, start = 0, time.perf_counter()
+        while (elapsed := time.perf_counter() - start) < min_seconds / 3 or count < 2:
+            sim.gravity_field()
+            count += 1
+        timings.append(elapsed / count)
+    return statistics.median(timings)
+
+
+def refreshes_per_orbit(scene: Scene) -> float:
+    """Gravity refreshes per orbital period: one every ΔT."""
+    derived = Simulation(scene).derived
+    return derived["steps_per_orbit"] / derived["steps_per_gravity"]
+
+
+GRAVITY_PRECISIONS = ("double", "mixed")
 
 
 # A child that runs `ringsim run` and reports its own peak resident memory (kB on Linux) on its last line.
@@ -150,15 +186,32 @@ def speed_study(settings: SpeedSettings | None = None, memory: bool = True) -> d
             warm_orbits = settings.warm_orbits_130 if name == "a = 130 000 km" else 0.002
             state = _prepared(scene, warm_orbits)
         samples: dict[str, list[dict[str, float]]] = {mode: [] for mode in MODES}
+        gravity_samples: dict[str, list[float]] = {precision: [] for precision in GRAVITY_PRECISIONS}
         for _ in range(settings.repeats):
             for mode, values in MODES.items():
                 samples[mode].append(_timed(scene.with_values(values), state, orbits))
+            for precision in GRAVITY_PRECISIONS:
+                gravity_samples[precision].append(
+                    gravity_alone(scene.with_values({"gravity.precision": precision}), state)
+                )
         row: dict[str, Any] = {"timed_orbits": orbits, "warm_orbits": warm_orbits, "modes": {}}
         for mode, runs in samples.items():
             median = statistics.median(r["s_per_orbit"] for r in runs)
             pairs = zip(samples["paper"], runs, strict=True)  # ratios within one repeat share the machine's state
             ratio = statistics.median(p["s_per_orbit"] / r["s_per_orbit"] for p, r in pairs)
             row["modes"][mode] = {**runs[0], "s_per_orbit": median, "s_per_50_orbits": 50.0 * median, "speedup": ratio}
+        refreshes = refreshes_per_orbit(scene)
+        pairs = row["modes"]["paper"]["gravity_pairs_per_refresh"]  # examined
+        paper = row["modes"]["paper"]["s_per_orbit"]
+        row["gravity_alone"] = {}
+        for precision, per_refresh in gravity_samples.items():
+            per_orbit = statistics.median(per_refresh) * refreshes
+            row["gravity_alone"][precision] = {
+                "s_per_orbit": per_orbit,
+                "s_per_50_orbits": 50.0 * per_orbit,
+                "ns_per_pair": 1e9 * statistics.median(per_refresh) / pairs,
+                "paper_over": paper / per_orbit,  # the most any scheme at this ΔT and R_grav can gain over paper
+            }
         rows[name] = row
     small, big = rows["N = 500"]["modes"], rows["N = 5000, L = 250 m, R_grav = 70 m"]["modes"]
     scaling = {mode: big[mode]["s_per_orbit"] / small[mode]["s_per_orbit"] for mode in MODES}
@@ -192,6 +245,15 @@ def format_speed_table(result: dict[str, Any]) -> str:
                 f"{name:36s} {mode:30s} {m['s_per_orbit']:8.3f} {m['s_per_50_orbits']:9.1f} {m['speedup']:8.2f} "
                 f"{m['busy_fraction']:6.3f}"
             )
+    for name, row in result["scenes"].items():
+        lines.append(
+            f"{name}: gravity sums alone (the floor of any mode at this dT and R_grav) "
+            + ", ".join(
+                f"{precision} {g['s_per_orbit']:.3f} s/orbit = {g['s_per_50_orbits']:.1f} s/50 orb, "
+                f"{g['ns_per_pair']:.2f} ns per examined pair, paper mode {g['paper_over']:.2f}x that"
+                for precision, g in row["gravity_alone"].items()
+            )
+        )
     lines.append(
         "timed after: " + ", ".join(f"{name} {row['warm_orbits']:g} orbits" for name, row in result["scenes"].items())
     )
