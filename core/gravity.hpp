@@ -74,7 +74,7 @@ struct GravitySoa {
  private:
   // Where each column starts within its page, in 64-byte lines. The sums (read and written in one loop) lie 10-11
   // lines apart, each pair-term column (written in the geometry loop, read in the sums loop) one line above a sum,
-  // the state after it: every column a loop reads lies ≥ 8 lines (512 B, 16 vector steps of 4 doubles) below
+  // the state after it: every column a loop reads lies ≥ 8 lines (512 B, 16 AVX2 vector steps) below
   // every other column that loop writes (cyclically), beyond the stores a core keeps pending.
   enum class Use { geometry_input, pair_term, sums_input, sum };  // x y z r; pair_*; m vx vy vz; ax … jz
   struct Placed {
