@@ -137,12 +137,15 @@ std::size_t overlaps_of(std::vector<ContactPair>& pairs, const ParticleState& st
   return found;
 }
 
+// The pass for the stage, its pairs examined added to work.pair_evaluations.
 inline std::size_t find_overlaps(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
                                  const ShearingBox& box, double s, Stage stage, std::vector<Overlap>& overlaps,
-                                 const ContactWork& work) {
+                                 ContactWork& work) {
   if (overlaps.size() < pairs.size()) overlaps.resize(pairs.size());  // never shrunk: no refilling
+  const bool subset = stage != Stage::commit && work.only;
+  work.pair_evaluations += static_cast<std::int64_t>(subset ? work.only->size() : pairs.size());
   if (stage == Stage::commit) return overlaps_of<false, true>(pairs, st, pos, box, s, overlaps, work);
-  if (work.only) return overlaps_of<true, false>(pairs, st, pos, box, s, overlaps, work);
+  if (subset) return overlaps_of<true, false>(pairs, st, pos, box, s, overlaps, work);
   return overlaps_of<false, false>(pairs, st, pos, box, s, overlaps, work);
 }
 
@@ -185,8 +188,6 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
                         const Vec3Array& vel, const Vec3Array& spin, const ShearingBox& box, double s,
                         double frame_spin, double omega0_sq, const Restitution& restitution, const Friction& friction,
                         Stage stage, Vec3Array& acc, Vec3Array& dspin, ContactWork& work) {
-  const bool subset = stage != Stage::commit && work.only;
-  work.pair_evaluations += static_cast<std::int64_t>(subset ? work.only->size() : pairs.size());
   std::vector<Overlap> own;
   std::vector<Overlap>& overlaps = work.overlaps ? *work.overlaps : own;
   const std::size_t found = find_overlaps(pairs, st, pos, box, s, stage, overlaps, work);

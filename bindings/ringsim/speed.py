@@ -201,7 +201,7 @@ def speed_study(settings: SpeedSettings | None = None, memory: bool = True) -> d
             ratio = statistics.median(p["s_per_orbit"] / r["s_per_orbit"] for p, r in pairs)
             row["modes"][mode] = {**runs[0], "s_per_orbit": median, "s_per_50_orbits": 50.0 * median, "speedup": ratio}
         refreshes = refreshes_per_orbit(scene)
-        pairs = row["modes"]["paper"]["gravity_pairs_per_refresh"]  # examined
+        examined = row["modes"]["paper"]["gravity_pairs_per_refresh"]
         paper = row["modes"]["paper"]["s_per_orbit"]
         row["gravity_alone"] = {}
         for precision, per_refresh in gravity_samples.items():
@@ -209,7 +209,7 @@ def speed_study(settings: SpeedSettings | None = None, memory: bool = True) -> d
             row["gravity_alone"][precision] = {
                 "s_per_orbit": per_orbit,
                 "s_per_50_orbits": 50.0 * per_orbit,
-                "ns_per_pair": 1e9 * statistics.median(per_refresh) / pairs,
+                "ns_per_pair": 1e9 * statistics.median(per_refresh) / examined,
                 "paper_over": paper / per_orbit,  # the most any scheme at this ΔT and R_grav can gain over paper
             }
         rows[name] = row
