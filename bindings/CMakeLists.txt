@@ -24,14 +24,13 @@ pybind11_add_module(_core MODULE
   src/bind_scene.cpp
   src/bind_simulation.cpp)
 target_link_libraries(_core PRIVATE ringsim_core)
-# The commit the module is built from (recorded in every run file); "unknown" outside a git checkout.
-execute_process(
-  COMMAND git describe --always --dirty --abbrev=12
-  WORKING_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/.."
-  OUTPUT_VARIABLE RINGSIM_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT RINGSIM_GIT_COMMIT)
-  set(RINGSIM_GIT_COMMIT "unknown")
-endif()
-target_compile_definitions(_core PRIVATE RINGSIM_VERSION="${SKBUILD_PROJECT_VERSION}"
-                                         RINGSIM_GIT_COMMIT="${RINGSIM_GIT_COMMIT}")
+# The commit the module is built from (recorded in every run file), looked up at every build (git_commit.cmake).
+add_custom_target(ringsim_git_commit
+  COMMAND "${CMAKE_COMMAND}" -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/.. -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/git_commit.hpp
+          -P "${CMAKE_CURRENT_SOURCE_DIR}/git_commit.cmake"
+  BYPRODUCTS "${CMAKE_CURRENT_BINARY_DIR}/git_commit.hpp"
+  VERBATIM)
+add_dependencies(_core ringsim_git_commit)
+target_include_directories(_core PRIVATE "${CMAKE_CURRENT_BINARY_DIR}")
+target_compile_definitions(_core PRIVATE RINGSIM_VERSION="${SKBUILD_PROJECT_VERSION}")
 install(TARGETS _core DESTINATION ringsim)

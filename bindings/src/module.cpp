@@ -1,9 +1,10 @@
 #include "bindings.hpp"
+#include "git_commit.hpp"  // generated at every build
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "ringsim core: local shearing-box N-body simulation of planetary rings (C++, SI units).";
   m.attr("__version__") = RINGSIM_VERSION;
-  m.attr("__git_commit__") = RINGSIM_GIT_COMMIT;  // at build time
+  m.attr("__git_commit__") = RINGSIM_GIT_COMMIT;
   ringsim::bindings::export_physics(m);
   ringsim::bindings::export_scene(m);
   ringsim::bindings::export_simulation(m);
