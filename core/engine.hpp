@@ -193,6 +193,9 @@ class Engine final : public Simulation {
     return out;
   }
 
+  void set_audit(bool on) override { audit_ = on; }
+  bool audit() const override { return audit_; }
+
   void gravity_field(Vec3Array& acc, Vec3Array& jerk) override {
     acc.setZero(st_.size(), 3);
     jerk.setZero(st_.size(), 3);
@@ -621,17 +624,21 @@ class Engine final : public Simulation {
         touch_.assign(touch_.size(), 1);
       }
       gather_group();
+      audit_found_ = 0;
       taken = run_group(t0, n, room);
       free_motion(static_cast<double>(taken) * h);
+      counters_.let_go_touches += audit_found_;
       if (unforeseen_touches(t0 + static_cast<double>(taken) * h) == 0 || attempt == max_fast_redos) break;
-      // Work done stays counted; what the discarded attempt recorded of the physics does not.
+      // Work done and what the audit saw stay counted; what the discarded attempt recorded of the physics does not.
       const Counters spent = counters_;
       counters_ = before;
       counters_.contact_pair_evaluations = spent.contact_pair_evaluations;
       counters_.busy_particle_steps = spent.busy_particle_steps;
+      counters_.let_go_touches = spent.let_go_touches;
       impact_log_.resize(logged);
       ++counters_.fast_redos;
     }
+    counters_.missed_contacts += audit_found_;
     commit_group(logged);
     step_ += taken;
     counters_.steps += taken;
@@ -786,6 +793,7 @@ class Engine final : public Simulation {
     auto speed = [&](Eigen::Index k) { return drift(g.st, k, shear).norm(); };
     group_speed_.resize(static_cast<std::size_t>(g.st.size()));
     for (Eigen::Index k = 0; k < g.st.size(); ++k) group_speed_[static_cast<std::size_t>(k)] = speed(k);
+    if (audit_) audit_seen_.assign(neighbours_.pairs.size(), 0);
     std::int64_t s = 0;
     double longest = 0.0;  // m, the longest group path in this step
     while (s < n) {
@@ -804,6 +812,7 @@ class Engine final : public Simulation {
         g.moved.path[static_cast<std::size_t>(k)] += step_path;
         before = now;
       }
+      if (audit_) audit_let_go(t0, static_cast<double>(s) * h);
       if (g.moved.closing(shear, inner_reach_, t + h) > 0.5 * inner_skin_)
         refilter_group_pairs(t + h, 0.25 * inner_skin_);
       const double elapsed = static_cast<double>(s) * h;
@@ -879,7 +888,7 @@ class Engine final : public Simulation {
       if (busy_[static_cast<std::size_t>(i)]) continue;
       Vec3 p = st_.pos.row(i).transpose(), v = st_.vel.row(i).transpose();
       const double before = Vec3(v.x(), v.y() + shear * p.x(), v.z()).norm();
-      frame_.free_step(step, p, v, forcing_.row(i).transpose(), forcing_rate_.row(i).transpose());
+      free_path(i, step, p, v);
       free_pos_.row(i) = p.transpose();
       free_vel_.row(i) = v.transpose();
       if constexpr (Friction::spins) {
@@ -893,6 +902,40 @@ class Engine final : public Simulation {
     counters_.free_particle_steps += moved;
   }
 
+  // Free particle i's position p and velocity v (its row's at the fast step's start) moved exactly over `step`.
+  void free_path(Eigen::Index i, const typename Frame::FreeStep& step, Vec3& p, Vec3& v) const {
+    frame_.free_step(step, p, v, forcing_.row(i).transpose(), forcing_rate_.row(i).transpose());
+  }
+  // Whether a pair overlaps with its particles at rows of pos, at shear offset sh.
+  bool overlapping(const Vec3Array& pos, const ContactPair& p, double sh) const {
+    double dx = pos(p.i, 0) - pos(p.j, 0), dy = pos(p.i, 1) - pos(p.j, 1), dvy = 0.0;
+    box_.nearest(sh, dx, dy, dvy);
+    const double dz = pos(p.i, 2) - pos(p.j, 2), reach = st_.radius(p.i) + st_.radius(p.j);
+    return dx * dx + dy * dy + dz * dz < reach * reach;
+  }
+
+  // The audit (set_audit) after the group's RK4 steps over `span` from t0: the free particles at their exact
+  // positions then, the group's as they are; counts into audit_found_ the pairs let go that overlap.
+  void audit_let_go(double t0, double span) {
+    audit_pos_ = st_.pos;
+    const auto step = frame_.free_step_over(span);
+    for (Eigen::Index i = 0; i < st_.size(); ++i) {
+      if (busy_[static_cast<std::size_t>(i)]) continue;
+      Vec3 p = st_.pos.row(i).transpose(), v = st_.vel.row(i).transpose();
+      free_path(i, step, p, v);
+      audit_pos_.row(i) = p.transpose();
+    }
+    const auto& g = group_;
+    for (Eigen::Index k = 0; k < g.st.size(); ++k) audit_pos_.row(g.members[static_cast<std::size_t>(k)]) = g.st.pos.row(k);
+    const double sh = box_.offset(t0 + span);
+    const auto& pairs = neighbours_.pairs;
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      if (touch_[k] || audit_seen_[k] || !overlapping(audit_pos_, pairs[k], sh)) continue;
+      audit_seen_[k] = 1;
+      ++audit_found_;
+    }
+  }
+
   // Pairs left out of the group that overlap at the end of the step: the gap test missed them. They become
   // part of the group (and their particles busy) for a redo of the step. The group's end positions go into
   // free_pos_ first (commit_group writes the same; a redo recomputes free_pos_), so the loop reads one array.
@@ -904,16 +947,10 @@ class Engine final : public Simulation {
     const double s_end = box_.offset(t_end);
     const auto& pairs = neighbours_.pairs;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
-      if (touch_[k]) continue;
-      const auto& p = pairs[k];
-      double dx = free_pos_(p.i, 0) - free_pos_(p.j, 0), dy = free_pos_(p.i, 1) - free_pos_(p.j, 1), dvy = 0.0;
-      box_.nearest(s_end, dx, dy, dvy);
-      const double dz = free_pos_(p.i, 2) - free_pos_(p.j, 2), reach = st_.radius(p.i) + st_.radius(p.j);
-      if (dx * dx + dy * dy + dz * dz < reach * reach) {
-        touch_[k] = 1;
-        busy_[p.i] = busy_[p.j] = 1;
-        ++found;
-      }
+      if (touch_[k] || !overlapping(free_pos_, pairs[k], s_end)) continue;
+      touch_[k] = 1;
+      busy_[pairs[k].i] = busy_[pairs[k].j] = 1;
+      ++found;
     }
     return found;
   }
@@ -1030,6 +1067,10 @@ class Engine final : public Simulation {
   std::int64_t paper_until_ = -1;                             // fast mode takes paper steps before this step
   std::int64_t substep_ = 0;                                 // RK4 step of the busy group within the fast step
   double inner_skin_ = 0.0, inner_reach_ = 0.0;              // m, paper mode's skin and 2 r_max + it
+  bool audit_ = false;                                       // set_audit
+  std::vector<std::uint8_t> audit_seen_;                     // per listed pair: counted in this attempt
+  std::int64_t audit_found_ = 0;                             // pairs counted in this attempt
+  Vec3Array audit_pos_;                                      // m, every particle at the audited time
 };
 
 }  // namespace ringsim

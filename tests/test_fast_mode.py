@@ -130,22 +130,26 @@ def test_the_gap_test_follows_the_straight_path():
     assert np.max(np.abs(fast.positions - paper.positions)) <= 1e-12 * fast.derived["L"]
 
 
-def test_a_contact_passed_down_a_chain_is_caught_and_the_step_redone():
-    """Newton's cradle: particle 0 hits the touching row 1-2-3 at 1 mm/s, and 4 waits 0.1 mm beyond 3. The gap
-    test passes the contacts' velocity changes on one link only, so it lets the pair (3, 4) go; the momentum
-    reaches 3 within the fast step and the pair overlaps at its end, which redoes the step with it in the busy
-    group (fast_redos). The run then equals paper mode's: the same impacts, counted once, and the same
-    trajectories to rounding (measured 3e-14 m)."""
+def cradle(stepping: str) -> Simulation:
+    """Newton's cradle: particle 0 at 1 mm/s towards the touching row 1-2-3, and 4 waiting 0.1 mm beyond 3."""
     from two_body import free_scene
 
-    base = dataclasses.replace(free_scene(400.0, eps_n=0.9), n_particles=5)
+    scene = dataclasses.replace(free_scene(400.0, eps_n=0.9), n_particles=5, stepping=stepping)
     x = [-2.001, 0.0, 2.0 + 1e-9, 4.0 + 2e-9, 6.0 + 2e-9 + 1e-4]  # m
     pos = np.array([[xx, 0.0, 0.0] for xx in x])
     vel = np.zeros((5, 3))
     vel[0, 0] = 1e-3
+    return Simulation(scene, positions=pos, velocities=vel, radii=[1.0] * 5)
+
+
+def test_a_contact_passed_down_a_chain_is_caught_and_the_step_redone():
+    """In the cradle the gap test passes the contacts' velocity changes on one link only, so it lets the pair (3, 4) go; the momentum
+    reaches 3 within the fast step and the pair overlaps at its end, which redoes the step with it in the busy
+    group (fast_redos). The run then equals paper mode's: the same impacts, counted once, and the same
+    trajectories to rounding (measured 3e-14 m)."""
     runs = {}
     for mode in ("fast", "paper"):
-        sim = Simulation(dataclasses.replace(base, stepping=mode), positions=pos, velocities=vel, radii=[1.0] * 5)
+        sim = cradle(mode)
         sim.advance(400)
         runs[mode] = sim
     fast, paper = runs["fast"], runs["paper"]
@@ -156,12 +160,32 @@ def test_a_contact_passed_down_a_chain_is_caught_and_the_step_redone():
     assert np.max(np.abs(fast.velocities - paper.velocities)) <= 1e-9 * 1e-3
 
 
+def test_the_audit_sees_what_the_end_check_catches_and_changes_nothing():
+    """The cradle above, audited: the audit meets the pair (3, 4) let go in the attempt that was then redone
+    (let_go_touches 1, as fast_redos), none in the steps kept (missed_contacts 0), and the run is bit for bit
+    the one without the audit."""
+    runs = []
+    for audit in (False, True):
+        sim = cradle("fast")
+        sim.audit = audit
+        sim.advance(400)
+        runs.append(sim)
+    plain, audited = runs
+    assert plain.counters["let_go_touches"] == 0  # nothing is audited unless asked
+    assert audited.counters["let_go_touches"] == audited.counters["fast_redos"] == 1
+    assert audited.counters["missed_contacts"] == 0
+    assert np.array_equal(plain.positions, audited.positions) and np.array_equal(plain.velocities, audited.velocities)
+
+
 def test_no_contact_is_met_late_over_a_run():
-    """Half an orbit of the standard scene: every onset is no deeper than paper mode's first-step overlap."""
+    """An orbit of the standard scene, audited: no pair the gap test let go overlaps after any RK4 step of a fast
+    step it kept (missed_contacts), and every onset is no deeper than paper mode's first-step overlap."""
     sim = Simulation(Scene.standard(stepping="fast"))
-    sim.run(0.5)
+    sim.audit = True
+    sim.run(1.0)
     c = sim.counters
-    assert c["impacts"] > 50
+    assert c["impacts"] > 5000
+    assert c["missed_contacts"] == 0
     assert c["deep_onsets"] == 0
     # fast mode sub-steps a small part of the layer: the work it saves, counted rather than timed
     assert c["busy_particle_steps"] < 0.25 * 500 * c["steps"]
@@ -192,16 +216,17 @@ def test_fast_mode_resumes_bit_for_bit():
 def test_dense_layer_in_fast_mode():
     """The dense layer of test_hard_stability (τ = 0.75, most particles busy): no contact met late, the deepest
     overlap that of a free impact at the fastest onset speed (many-body squeezes or late onsets would exceed it),
-    and runs paused at the same steps repeat bit for bit."""
+    and runs paused at the same steps repeat bit for bit (one of them audited: none missed)."""
     from test_hard_stability import DENSE, free_impact_peak_overlap
 
     scene = DENSE.with_values({"stepping": "fast"})
     a, b = Simulation(scene), Simulation(scene)
+    a.audit = True
     a.run(0.5)
     for _ in range(5):
         b.run(0.1)
     c = a.counters
-    assert c["impacts"] > 500 and c["deep_onsets"] == 0
+    assert c["impacts"] > 500 and c["deep_onsets"] == 0 and c["missed_contacts"] == 0
     # dense: a real test of the busy group (measured 0.160 of the particle-steps busy; 0.295 with the gap test
     # that bounded the straight path by |V0| H too)
     assert c["busy_particle_steps"] > 0.12 * 200 * c["steps"]

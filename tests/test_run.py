@@ -153,6 +153,19 @@ def test_progress_is_logged_when_not_a_terminal(tmp_path: Path) -> None:
     assert out.exists()
 
 
+def test_an_audited_run_records_the_audit(tmp_path: Path) -> None:
+    """`ringsim run --audit`: the file's counters hold the audit's, none missed; without it, none audited."""
+    args = ["--set", "n_particles=60", "--set", "gravity.r_grav=11", "--orbits", "0.2", "--checkpoint-every", "0"]
+    for flag, name in ((["--audit"], "audited.nc"), ([], "plain.nc")):
+        done = cli("run", *args, *flag, "-o", str(tmp_path / name))
+        assert done.returncode == 0, done.stderr
+    with xr.open_dataset(tmp_path / "audited.nc") as audited, xr.open_dataset(tmp_path / "plain.nc") as plain:
+        assert audited.attrs["counter_missed_contacts"] == 0 and audited.attrs["counter_impacts"] > 0
+        assert audited.attrs["counter_impacts"] == plain.attrs["counter_impacts"]
+        assert plain.attrs["counter_let_go_touches"] == 0
+        np.testing.assert_array_equal(audited["c_total"].values, plain["c_total"].values)
+
+
 BAD_INVOCATIONS = {
     "unknown key": (["--set", "gravity.rgrav=20"], "gravity.rgrav"),
     "bad value": (["--set", "tau=-1"], "'tau'"),

@@ -3,6 +3,7 @@ run summaries, on runs far too short to say anything of the physics (that is the
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import pytest
@@ -88,3 +89,25 @@ def test_fast_overrides_reach_only_the_fast_runs(tmp_path):
     kept = [p.name for p in tmp_path.glob("*.json")]
     assert sum(name.startswith("paper-") for name in kept) == 2 and sum(name.startswith("fast-") for name in kept) == 4
     assert cheap["runs"]["130000"]["paper"] == plain["runs"]["130000"]["paper"]
+
+
+def test_audited_fast_runs_report_missed_contacts_and_any_fails_the_verdict(tmp_path, monkeypatch):
+    """With RunSettings.audit the fast runs carry the audit's counters (none missed in these short runs) and the
+    table prints them; a fast run with a missed contact makes the verdict NO whatever the statistics say."""
+    audited = dataclasses.replace(SETTINGS, audit=True)
+    result = validation.compare(tiny_scene(), [130_000.0], [0, 1], audited, work_dir=tmp_path)
+    row = result["distances"]["130000"]
+    assert row["missed_contacts"] == 0
+    assert all("missed_contacts" in r for r in result["runs"]["130000"]["fast"])
+    assert "audit of fast mode: missed contacts 0" in validation.format_table(result)
+
+    def identical(scene: Scene, settings: RunSettings, work_dir: object) -> dict[str, float]:
+        summary = {name: 1.0 + scene.seed for name in validation.OBSERVABLES}
+        missed = 1.0 if scene.stepping == "fast" and scene.seed == 1 else 0.0
+        return {**summary, "accreted": False, "wall_seconds": 1.0, "let_go_touches": missed, "missed_contacts": missed}
+
+    monkeypatch.setattr(validation, "_summaries", identical)
+    failed = validation.compare(tiny_scene(), [130_000.0], [0, 1], audited, work_dir=tmp_path / "stub")
+    assert all(o["p_value"] == 1.0 for o in failed["distances"]["130000"]["observables"].values())
+    assert failed["distances"]["130000"]["missed_contacts"] == 1
+    assert failed["equal"] is False

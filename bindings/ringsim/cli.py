@@ -109,6 +109,7 @@ def run_command(args: argparse.Namespace) -> int:
         n_min=args.n_min,
         link_fraction=args.link_fraction,
         max_overlap=args.max_overlap,
+        audit=args.audit,
     )
     try:
         path = run(scene, args.output, settings, force=args.force, resume=args.resume, progress=Progress(args.orbits))
@@ -233,6 +234,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     r.add_argument("--n-min", type=int, default=20, help="members of a clump (default 20)")
     r.add_argument("--link-fraction", type=float, default=0.05, help="clump link: gap < this × (r_i + r_j)")
     r.add_argument("--max-overlap", type=float, default=0.25, help="stop when an overlap exceeds this × (r_i + r_j)")
+    r.add_argument("--audit", action="store_true", help="fast mode: count the contacts its gap test missed")
     r.set_defaults(run=run_command)
     p = sub.add_parser("simulate", help="run a scene in memory and print its derived quantities and cost")
     scene_arguments(p)

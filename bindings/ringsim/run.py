@@ -47,6 +47,7 @@ class RunSettings:
     # longer models an impact. The paper's size distribution at ω0/Ω = 400 reaches 0.13 for its fastest impacts
     # between small particles, so the bound leaves room for that.
     max_overlap: float = 0.25
+    audit: bool = False  # fast mode's audit of the pairs its gap test lets go (Simulation.audit); costs time
     renyi_grids: tuple[int, ...] = (4, 6, 8, 10, 16, 32)  # m_x = m_y stored for every sample (Fig. 4)
     renyi_q: tuple[float, ...] = (2.0, 3.0, 5.0, 10.0)
 
@@ -77,6 +78,7 @@ class RunSettings:
         need("n_min", isinstance(self.n_min, int) and self.n_min >= 2, "must be an integer >= 2")
         need("link_fraction", finite(self.link_fraction) and 0 <= self.link_fraction < 1, "must be in [0, 1)")
         need("max_overlap", finite(self.max_overlap) and 0 < self.max_overlap < 1, "must be in (0, 1)")
+        need("audit", isinstance(self.audit, bool), "must be true or false")
         need("renyi_grids", all(isinstance(g, int) and g >= 1 for g in self.renyi_grids), "must be integers >= 1")
         need("renyi_q", all(finite(q) and q > 1 for q in self.renyi_q), "must be numbers > 1")
 
@@ -535,6 +537,7 @@ def run(
         ckpt.unlink()  # a fresh run starts from the beginning
 
     sim = Simulation(scene)
+    sim.audit = settings.audit
     derived = sim.derived
     steps_per_orbit = derived["period"] / derived["dt"]
     steps_per_sample = max(1, round(settings.sample_every * steps_per_orbit))

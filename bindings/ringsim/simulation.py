@@ -90,6 +90,19 @@ class Simulation:
         return dict(self._sim.counters)
 
     @property
+    def audit(self) -> bool:
+        """Fast mode's audit (off by default): after every RK4 step of a fast step, the pairs its gap test let go
+        are checked at the free particles' exact positions: ``counters["let_go_touches"]`` counts those that
+        overlap, ``counters["missed_contacts"]`` those of the fast steps kept (the others overlapped at their step's
+        end, which redid the step with them: ``fast_redos``), i.e. contacts fast mode missed. It costs an exact
+        free motion and a pass over the listed pairs per RK4 step; trajectories are the same with it on or off."""
+        return bool(self._sim.audit)
+
+    @audit.setter
+    def audit(self, on: bool) -> None:
+        self._sim.audit = bool(on)
+
+    @property
     def derived(self) -> dict[str, float]:
         """Derived quantities of the simulated particles (see :attr:`Scene.derived`)."""
         return dict(self._sim.derived)

@@ -7,7 +7,10 @@ the same statistics). Fast mode passes where no observable's p-value is below `a
 numbers of seeds that accrete are compared by Fisher's exact test (with a few seeds, equal physics need not give
 equal counts). Onsets deeper than two steps of their approach (the `deep_onsets` counter: a contact the gap test
 would have missed) must not be more frequent in fast mode than in paper mode, where the forces of a pair's other
-contacts in an aggregate with soft springs can make one now and then.
+contacts in an aggregate with soft springs can make one now and then. Fast mode's runs are audited (unless
+``--no-audit``): after every RK4 step of a fast step the pairs its gap test let go are checked at the free
+particles' exact positions, and one that overlaps in a step that was not redone is a missed contact; there must be
+none.
 
 ``--fast-set KEY=VALUE`` sets a scene key in the fast-mode runs only, so that fast mode with cheaper settings (plain
 RK4 contacts, mixed-precision gravity) is held against paper mode's reference ones. The deep-onset comparison then
@@ -71,7 +74,8 @@ def _summaries(scene: Scene, settings: RunSettings, workdir: Path) -> dict[str, 
 
     with xr.open_dataset(path) as ds:
         summary = run_summary(ds, q_h=5.0)
-        counters = {k: float(ds.attrs[f"counter_{k}"]) for k in ("deep_onsets", "fast_redos")}
+        audited = ("let_go_touches", "missed_contacts") if settings.audit and scene.stepping == "fast" else ()
+        counters = {k: float(ds.attrs[f"counter_{k}"]) for k in ("deep_onsets", "fast_redos", *audited)}
     path.unlink()
     out = {name: float(summary[name]) for name in OBSERVABLES}
     out["accreted"] = bool(summary["accreted_2"])
@@ -151,6 +155,10 @@ def compare(
             "seconds_per_run": {mode: float(np.median([r["wall_seconds"] for r in by_mode[mode]])) for mode in MODES},
             "deep_onsets": {mode: float(sum(r.get("deep_onsets", 0.0) for r in by_mode[mode])) for mode in MODES},
         }
+        if settings.audit:
+            row["missed_contacts"] = float(sum(r["missed_contacts"] for r in by_mode["fast"]))
+            row["let_go_touches"] = float(sum(r["let_go_touches"] for r in by_mode["fast"]))
+            verdict &= row["missed_contacts"] == 0
         if float(key) in [float(d) for d in distances]:
             row["observables"] = {
                 name: {
@@ -209,6 +217,11 @@ def format_table(result: dict[str, Any]) -> str:
             f"deep onsets paper {row['deep_onsets']['paper']:g}, fast {row['deep_onsets']['fast']:g} "
             f"(p {row['deep_onset_p_value']:.2f})"
         )
+        if "missed_contacts" in row:
+            lines.append(
+                f"{key:>7s} audit of fast mode: missed contacts {row['missed_contacts']:g}; pairs let go met at a "
+                f"fast step's end, the step redone: {row['let_go_touches'] - row['missed_contacts']:g}"
+            )
     lines.append(f"equal physics: {'yes' if result['equal'] else 'NO'}")
     return "\n".join(lines)
 
@@ -242,6 +255,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         default=RunSettings.max_overlap,
         help="overlap / (r_i + r_j) that stops a run as unstable (default %(default)s)",
     )
+    parser.add_argument(
+        "--no-audit",
+        action="store_true",
+        help="skip the audit of fast mode's gap test (every RK4 step of a fast step checked for missed contacts)",
+    )
     parser.add_argument("--json", type=Path, help="write the result here")
     parser.add_argument("--work-dir", type=Path, help="keep and reuse each run's summary here (resumable)")
     args = parser.parse_args(argv)
@@ -255,6 +273,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             snapshot_every=args.orbits,
             checkpoint_every=0,
             max_overlap=args.max_overlap,
+            audit=not args.no_audit,
         )
         result = compare(
             base,

@@ -52,6 +52,8 @@ py::dict counters_dict(const Counters& c) {
   d["free_particle_steps"] = c.free_particle_steps;
   d["fast_steps"] = c.fast_steps;
   d["fast_redos"] = c.fast_redos;
+  d["let_go_touches"] = c.let_go_touches;
+  d["missed_contacts"] = c.missed_contacts;
   d["wall_seconds"] = c.wall_seconds;
   return d;
 }
@@ -82,6 +84,8 @@ Counters counters_from(const py::dict& d) {
   c.free_particle_steps = i64_or_zero("free_particle_steps");
   c.fast_steps = i64_or_zero("fast_steps");
   c.fast_redos = i64_or_zero("fast_redos");
+  c.let_go_touches = i64_or_zero("let_go_touches");
+  c.missed_contacts = i64_or_zero("missed_contacts");
   return c;
 }
 
@@ -216,6 +220,9 @@ void export_simulation(py::module_& m) {
       .def_property_readonly("time", &Simulation::time, "Simulated time, s.")
       .def_property_readonly("step", &Simulation::step_index)
       .def_property_readonly("counters", [](const Simulation& s) { return counters_dict(s.counters()); })
+      .def_property("audit", &Simulation::audit, &Simulation::set_audit,
+                    "Fast mode's audit: counts the pairs the gap test let go that overlap after an RK4 step of a fast "
+                    "step (counters let_go_touches, missed_contacts: those of the steps kept); off by default.")
       .def_property_readonly("derived", [](const Simulation& s) { return derived_dict(s.setup()); })
       .def("energy", &Simulation::energy, "Energy integral (A.1), J.")
       .def(
