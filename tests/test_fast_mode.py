@@ -143,10 +143,10 @@ def cradle(stepping: str) -> Simulation:
 
 
 def test_a_contact_passed_down_a_chain_is_caught_and_the_step_redone():
-    """In the cradle the gap test passes the contacts' velocity changes on one link only, so it lets the pair (3, 4) go; the momentum
-    reaches 3 within the fast step and the pair overlaps at its end, which redoes the step with it in the busy
-    group (fast_redos). The run then equals paper mode's: the same impacts, counted once, and the same
-    trajectories to rounding (measured 3e-14 m)."""
+    """In the cradle the gap test passes the contacts' velocity changes on one link only, so it lets the pair
+    (3, 4) go; the momentum reaches 3 within the fast step and the pair overlaps at its end, which redoes the step
+    with it in the busy group (fast_redos). The run then equals paper mode's: the same impacts, counted once, and
+    the same trajectories to rounding (measured 3e-14 m)."""
     runs = {}
     for mode in ("fast", "paper"):
         sim = cradle(mode)
