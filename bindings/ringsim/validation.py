@@ -213,7 +213,8 @@ def format_table(result: dict[str, Any]) -> str:
         lines.append(
             f"{key:>7s} accreting seeds paper {acc['paper']}, fast {acc['fast']}{fisher_p}; "
             f"s/run paper {cost['paper']:.1f}, "
-            f"fast {cost['fast']:.1f} ({cost['paper'] / cost['fast']:.1f}x); "
+            f"fast {cost['fast']:.1f}{' audited' if 'missed_contacts' in row else ''} "
+            f"({cost['paper'] / cost['fast']:.1f}x); "
             f"deep onsets paper {row['deep_onsets']['paper']:g}, fast {row['deep_onsets']['fast']:g} "
             f"(p {row['deep_onset_p_value']:.2f})"
         )
