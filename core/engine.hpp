@@ -926,7 +926,8 @@ class Engine final : public Simulation {
       audit_pos_.row(i) = p.transpose();
     }
     const auto& g = group_;
-    for (Eigen::Index k = 0; k < g.st.size(); ++k) audit_pos_.row(g.members[static_cast<std::size_t>(k)]) = g.st.pos.row(k);
+    for (Eigen::Index k = 0; k < g.st.size(); ++k)
+      audit_pos_.row(g.members[static_cast<std::size_t>(k)]) = g.st.pos.row(k);
     const double sh = box_.offset(t0 + span);
     const auto& pairs = neighbours_.pairs;
     for (std::size_t k = 0; k < pairs.size(); ++k) {
