@@ -136,7 +136,16 @@ INVALID: list[tuple[str, Callable[[dict[str, Any]], None], list[str]]] = [
     ),
     ("values_without_dim", _drop(EXP, "friction", "dim"), ["'experiments.friction.dim'", "missing"]),
     ("sample_every_beyond_orbits", _set("run", "sample_every", value=5), ["sample_every", "(0, orbits]"]),
+    ("audit_not_a_boolean", _set("run", "audit", value="yes"), ["'run.audit'", "'yes'"]),
 ]
+
+
+def test_a_survey_can_audit_its_runs() -> None:
+    """run.audit (fast mode's audit) reaches every planned run's settings; off by default."""
+    config = copy.deepcopy(SMOKE)
+    assert not any(r.settings.audit for r in plan_config(config).runs.values())
+    config["run"]["audit"] = True
+    assert all(r.settings.audit for r in plan_config(config).runs.values())
 
 
 def test_smoke_config_itself_plans(smoke: survey.Survey) -> None:
