@@ -54,7 +54,7 @@ $defs:
       n_min: {type: integer, minimum: 2, maximum: 100000, description: members of a clump, default: 20}
       link_fraction: {type: number, minimum: 0, exclusiveMaximum: 1, description: "clump link: gap < this × (r_i + r_j)", default: 0.05}
       max_overlap: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "stop a run beyond this overlap ξ/(r_i + r_j)", default: 0.25}
-      audit: {type: boolean, description: "fast mode: count the contacts its gap test missed (counter_missed_contacts in each run file; ~1.85x the time)", default: false}
+      audit: {type: boolean, description: "fast mode: count the contacts its gap test missed (counter_missed_contacts in each run file; about twice the time)", default: false}
   value:
     description: >-
       One value of an experiment: a number or word set on the experiment's `parameter`, or a mapping with its

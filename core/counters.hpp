@@ -27,7 +27,8 @@ struct Counters {
   std::int64_t fast_steps = 0;                 // fast steps (one per gravity interval, or shorter pieces)
   std::int64_t fast_redos = 0;                 // fast steps redone with more particles busy (a pair met unforeseen)
   // With the audit on (Simulation::set_audit), pairs the gap test let go that overlapped after an RK4 step of a
-  // fast step: in every attempt (an overlap left at its end redoes it), and in the attempts kept (contacts missed).
+  // fast step, or that overlapped at its end outside the neighbour list: in every attempt (a listed pair's overlap
+  // left at its end redoes it), and in the attempts kept (contacts missed).
   std::int64_t let_go_touches = 0;
   std::int64_t missed_contacts = 0;
   double wall_seconds = 0.0;                   // s, inside advance()

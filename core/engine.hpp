@@ -627,8 +627,11 @@ class Engine final : public Simulation {
       audit_found_ = 0;
       taken = run_group(t0, n, room);
       free_motion(static_cast<double>(taken) * h);
+      const double t_end = t0 + static_cast<double>(taken) * h;
+      const int unforeseen = unforeseen_touches(t_end);
+      if (audit_) audit_list(t_end);
       counters_.let_go_touches += audit_found_;
-      if (unforeseen_touches(t0 + static_cast<double>(taken) * h) == 0 || attempt == max_fast_redos) break;
+      if (unforeseen == 0 || attempt == max_fast_redos) break;
       // Work done and what the audit saw stay counted; what the discarded attempt recorded of the physics does not.
       const Counters spent = counters_;
       counters_ = before;
@@ -937,6 +940,19 @@ class Engine final : public Simulation {
     }
   }
 
+  // The audit at the attempt's end (after unforeseen_touches put every particle's end position into free_pos_):
+  // pairs overlapping then that the neighbour list lacks, found afresh on a cell grid (the list's skin rules
+  // should make them none); counted into audit_found_ with the let-go pairs.
+  void audit_list(double t_end) {
+    audit_st_.pos = free_pos_;
+    audit_st_.vel = free_vel_;  // wrap() shifts velocities too
+    audit_st_.radius = st_.radius;
+    box_.wrap(audit_st_, t_end);
+    const auto& listed = neighbours_.pairs;
+    for (const auto& p : overlapping_pairs(audit_st_, box_, t_end))
+      if (!std::binary_search(listed.begin(), listed.end(), p, pair_order)) ++audit_found_;
+  }
+
   // Pairs left out of the group that overlap at the end of the step: the gap test missed them. They become
   // part of the group (and their particles busy) for a redo of the step. The group's end positions go into
   // free_pos_ first (commit_group writes the same; a redo recomputes free_pos_), so the loop reads one array.
@@ -1072,6 +1088,7 @@ class Engine final : public Simulation {
   std::vector<std::uint8_t> audit_seen_;                     // per listed pair: counted in this attempt
   std::int64_t audit_found_ = 0;                             // pairs counted in this attempt
   Vec3Array audit_pos_;                                      // m, every particle at the audited time
+  ParticleState audit_st_;                                   // every particle at the attempt's end (audit_list)
 };
 
 }  // namespace ringsim

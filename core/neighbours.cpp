@@ -84,23 +84,35 @@ void consider(const ParticleState& st, const ShearingBox& box, double s, double 
   }
 }
 
+// Every pair whose nearest-image gap at t is below skin, sorted by (i, j); reach ≥ 2 r_max + skin sizes the cells.
+std::vector<ContactPair> pairs_within(const ParticleState& st, const ShearingBox& box, double t, double skin,
+                                      double reach, std::size_t expected) {
+  const auto n = st.size();
+  const double s = box.offset(t);
+  const CellGrid grid(st, box, reach);
+  std::vector<ContactPair> found;
+  found.reserve(expected);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const std::size_t first = found.size();  // i's pairs (i, j > i): sorted by j below, the list stays sorted
+    grid.near(st, s, i, [&](Eigen::Index j) {
+      if (j > i) consider(st, box, s, skin, i, j, found);
+    });
+    std::sort(found.begin() + static_cast<std::ptrdiff_t>(first), found.end(),
+              [](const auto& a, const auto& b) { return a.j < b.j; });
+  }
+  found.erase(std::unique(found.begin(), found.end(), same), found.end());
+  return found;
+}
+
 }  // namespace
+
+std::vector<ContactPair> overlapping_pairs(const ParticleState& st, const ShearingBox& box, double t) {
+  return pairs_within(st, box, t, 0.0, 2.0 * st.radius.maxCoeff(), static_cast<std::size_t>(st.size()));
+}
 
 void NeighbourList::rebuild(const ParticleState& st, const ShearingBox& box, double t) {
   const auto n = st.size();
-  const double s = box.offset(t);
-  const CellGrid grid(st, box, reach_max);
-  std::vector<ContactPair> fresh;
-  fresh.reserve(pairs.size() + static_cast<std::size_t>(n));
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const std::size_t first = fresh.size();  // i's pairs (i, j > i): sorted by j below, the list stays sorted
-    grid.near(st, s, i, [&](Eigen::Index j) {
-      if (j > i) consider(st, box, s, skin, i, j, fresh);
-    });
-    std::sort(fresh.begin() + static_cast<std::ptrdiff_t>(first), fresh.end(),
-              [](const auto& a, const auto& b) { return a.j < b.j; });
-  }
-  fresh.erase(std::unique(fresh.begin(), fresh.end(), same), fresh.end());
+  std::vector<ContactPair> fresh = pairs_within(st, box, t, skin, reach_max, pairs.size() + static_cast<std::size_t>(n));
 
   // Carry the contact history over (both lists are sorted by (i, j)); a pair in contact is always
   // within the skin, so no history is lost.

@@ -79,4 +79,8 @@ struct NeighbourList {
   double closing(double shear_rate, double t) const { return moved.closing(shear_rate, reach_max, t); }
 };
 
+// Every pair of st's particles overlapping at t (nearest images; i < j, sorted by (i, j)): what a neighbour list must
+// hold. One pass over a cell grid, as a rebuild with no skin; for audits.
+std::vector<ContactPair> overlapping_pairs(const ParticleState& st, const ShearingBox& box, double t);
+
 }  // namespace ringsim

@@ -62,11 +62,11 @@ class Simulation {
   virtual std::vector<ImpactEvent> drain_impacts() = 0;
   // Gravity acceleration (m s^-2) and jerk (m s^-3) at the current state (zero without gravity).
   virtual void gravity_field(Vec3Array& acc, Vec3Array& jerk) = 0;
-  // Fast mode's audit, off unless asked (it costs each RK4 step of a fast step an exact free motion and a pass
-  // over the listed pairs): after every RK4 step of a fast step, the pairs the gap test let go are checked at the
-  // free particles' exact positions (Counters::let_go_touches, once per pair and attempt; missed_contacts: those of
-  // the attempts kept, i.e. contacts fast mode missed). Not part of the state: a restored run is audited as its
-  // caller says; trajectories are the same either way.
+  // Fast mode's audit, off unless asked (about twice fast mode's time): after every RK4 step of a fast step, the
+  // listed pairs the gap test let go are checked at the free particles' exact positions, and at each attempt's end
+  // every overlapping pair of particles (a cell grid) against the neighbour list (Counters::let_go_touches, once
+  // per pair and attempt; missed_contacts: those of the attempts kept, i.e. contacts fast mode missed). Not part of
+  // the state: a restored run is audited as its caller says; trajectories are the same either way.
   virtual void set_audit(bool on) = 0;
   virtual bool audit() const = 0;
 };

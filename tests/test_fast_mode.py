@@ -177,6 +177,29 @@ def test_the_audit_sees_what_the_end_check_catches_and_changes_nothing():
     assert np.array_equal(plain.positions, audited.positions) and np.array_equal(plain.velocities, audited.velocities)
 
 
+@pytest.mark.parametrize(("side", "offset"), [(60.0, 0.0), (60.0, 17.3), (60.0, -29.9), (9.0, 3.1)])
+def test_the_audits_cell_grid_finds_every_overlap(side: float, offset: float) -> None:
+    """The audit's search for overlapping pairs the neighbour list lacks (a cell grid, as a rebuild with no skin)
+    against brute force over all pairs through the sheared images (test_hard_stability.nearest_image): the same
+    pairs, for a shifted +L image and with one cell a row (side 9 m < 3 reaches)."""
+    from test_hard_stability import nearest_image
+
+    from ringsim import _core
+
+    rng = np.random.default_rng(7)
+    n = 500 if side > 10 else 12
+    pos = np.c_[rng.uniform(-0.5 * side, 0.5 * side, (n, 2)), rng.normal(0.0, 1.0, n)]
+    radii = rng.uniform(0.5, 2.0, n)
+    iu, ju = np.triu_indices(n, 1)
+    sep, _, _ = nearest_image(pos, None, iu, ju, side, offset, 0.0)
+    touching = np.einsum("ij,ij->i", sep, sep) < (radii[iu] + radii[ju]) ** 2
+    i, j = _core.overlapping_pairs(pos, radii, side, offset)
+    assert len(i) >= 5  # the test has overlaps to find
+    assert sorted(zip(i.tolist(), j.tolist(), strict=True)) == sorted(
+        zip(iu[touching].tolist(), ju[touching].tolist(), strict=True)
+    )
+
+
 def test_no_contact_is_met_late_over_a_run():
     """An orbit of the standard scene, audited: no pair the gap test let go overlaps after any RK4 step of a fast
     step it kept (missed_contacts), and every onset is no deeper than paper mode's first-step overlap."""

@@ -91,11 +91,12 @@ class Simulation:
 
     @property
     def audit(self) -> bool:
-        """Fast mode's audit (off by default): after every RK4 step of a fast step, the pairs its gap test let go
-        are checked at the free particles' exact positions: ``counters["let_go_touches"]`` counts those that
-        overlap, ``counters["missed_contacts"]`` those of the fast steps kept (the others overlapped at their step's
-        end, which redid the step with them: ``fast_redos``), i.e. contacts fast mode missed. It costs an exact
-        free motion and a pass over the listed pairs per RK4 step; trajectories are the same with it on or off."""
+        """Fast mode's audit (off by default): after every RK4 step of a fast step, the listed pairs its gap test
+        let go are checked at the free particles' exact positions, and at the step's end every overlapping pair of
+        particles (found on a cell grid) against the neighbour list: ``counters["let_go_touches"]`` counts those
+        that overlap, ``counters["missed_contacts"]`` those of the fast steps kept (the others overlapped at their
+        step's end, which redid the step with them: ``fast_redos``), i.e. contacts fast mode missed. It about
+        doubles fast mode's time; trajectories are the same with it on or off."""
         return bool(self._sim.audit)
 
     @audit.setter

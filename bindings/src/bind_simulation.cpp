@@ -222,7 +222,8 @@ void export_simulation(py::module_& m) {
       .def_property_readonly("counters", [](const Simulation& s) { return counters_dict(s.counters()); })
       .def_property("audit", &Simulation::audit, &Simulation::set_audit,
                     "Fast mode's audit: counts the pairs the gap test let go that overlap after an RK4 step of a fast "
-                    "step (counters let_go_touches, missed_contacts: those of the steps kept); off by default.")
+                    "step, or outside the neighbour list at its end (counters let_go_touches, missed_contacts: those "
+                    "of the steps kept); off by default.")
       .def_property_readonly("derived", [](const Simulation& s) { return derived_dict(s.setup()); })
       .def("energy", &Simulation::energy, "Energy integral (A.1), J.")
       .def(
