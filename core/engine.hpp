@@ -625,6 +625,7 @@ class Engine final : public Simulation {
       }
       gather_group();
       audit_found_ = 0;
+      if (audit_) audit_seen_.assign(neighbours_.pairs.size(), 0);
       taken = run_group(t0, n, room);
       free_motion(static_cast<double>(taken) * h);
       const double t_end = t0 + static_cast<double>(taken) * h;
@@ -796,7 +797,6 @@ class Engine final : public Simulation {
     auto speed = [&](Eigen::Index k) { return drift(g.st, k, shear).norm(); };
     group_speed_.resize(static_cast<std::size_t>(g.st.size()));
     for (Eigen::Index k = 0; k < g.st.size(); ++k) group_speed_[static_cast<std::size_t>(k)] = speed(k);
-    if (audit_) audit_seen_.assign(neighbours_.pairs.size(), 0);
     std::int64_t s = 0;
     double longest = 0.0;  // m, the longest group path in this step
     while (s < n) {
@@ -920,7 +920,7 @@ class Engine final : public Simulation {
   // The audit (set_audit) after the group's RK4 steps over `span` from t0: the free particles at their exact
   // positions then, the group's as they are; counts into audit_found_ the pairs let go that overlap.
   void audit_let_go(double t0, double span) {
-    audit_pos_ = st_.pos;
+    audit_pos_.resize(st_.size(), 3);  // every row written below: the busy ones are the group's members
     const auto step = frame_.free_step_over(span);
     for (Eigen::Index i = 0; i < st_.size(); ++i) {
       if (busy_[static_cast<std::size_t>(i)]) continue;

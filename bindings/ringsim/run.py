@@ -47,7 +47,7 @@ class RunSettings:
     # longer models an impact. The paper's size distribution at ω0/Ω = 400 reaches 0.13 for its fastest impacts
     # between small particles, so the bound leaves room for that.
     max_overlap: float = 0.25
-    audit: bool = False  # fast mode's audit of the pairs its gap test lets go (Simulation.audit); costs time
+    audit: bool = False  # fast mode's audit for missed contacts (Simulation.audit); about doubles its time
     renyi_grids: tuple[int, ...] = (4, 6, 8, 10, 16, 32)  # m_x = m_y stored for every sample (Fig. 4)
     renyi_q: tuple[float, ...] = (2.0, 3.0, 5.0, 10.0)
 

@@ -9,8 +9,8 @@ equal counts). Onsets deeper than two steps of their approach (the `deep_onsets`
 would have missed) must not be more frequent in fast mode than in paper mode, where the forces of a pair's other
 contacts in an aggregate with soft springs can make one now and then. Fast mode's runs are audited (unless
 ``--no-audit``): after every RK4 step of a fast step the pairs its gap test let go are checked at the free
-particles' exact positions, and one that overlaps in a step that was not redone is a missed contact; there must be
-none.
+particles' exact positions, and at the step's end every overlapping pair against the neighbour list (Simulation.audit);
+one that overlaps in a step that was not redone is a missed contact; there must be none.
 
 ``--fast-set KEY=VALUE`` sets a scene key in the fast-mode runs only, so that fast mode with cheaper settings (plain
 RK4 contacts, mixed-precision gravity) is held against paper mode's reference ones. The deep-onset comparison then
