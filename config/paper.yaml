@@ -125,6 +125,40 @@ experiments:
     run: {orbits: 100}
     a_km: [140000]
     seeds: 1
+  # The numerical knobs of the accuracy-versus-cost study that no experiment above varies, each value's accretion
+  # outcome against the knob's most accurate value (the report's accuracy section), where accretion begins
+  steps_per_impact:
+    description: RK4 steps per impact duration pi/omega0 (the contact time step)
+    dim: steps_per_impact
+    parameter: steps_per_impact
+    values: [25, 50, 100]
+    a_km: {start: 130000, stop: 150000, step: 2000}
+  stepping:
+    description: fast mode (free particles in one exact step per gravity interval) against paper mode
+    dim: stepping
+    parameter: stepping
+    values: [fast, paper]
+    a_km: {start: 130000, stop: 150000, step: 2000}
+  integrator:
+    description: >-
+      contact integrator: RK4 split at damped contact onsets, whole steps with the onsets caught up at their end,
+      plain RK4
+    dim: integrator
+    parameter: integrator
+    values: [rk4_split, rk4_onset, rk4]
+    a_km: {start: 130000, stop: 150000, step: 2000}
+  gravity_expansion:
+    description: linear against constant gravity force during each gravity interval (eq. 21)
+    dim: expansion
+    parameter: gravity.expansion
+    values: [linear, constant]
+    a_km: {start: 130000, stop: 150000, step: 2000}
+  gravity_precision:
+    description: gravity's pair terms in double or in single precision (mixed)
+    dim: precision
+    parameter: gravity.precision
+    values: [double, mixed]
+    a_km: {start: 130000, stop: 150000, step: 2000}
   snapshots:
     description: N = 5000 in a 250 m box (Figs. 1, 2, 5)
     set: {n_particles: 5000, gravity.r_grav: 70.0}

@@ -215,7 +215,9 @@ properties:
   experiments:
     type: object
     additionalProperties: false
-    description: every experiment of DESIGN.md section 7 (each feeds tables and figures of the report)
+    description: >-
+      every experiment of DESIGN.md section 7 (each feeds tables and figures of the report), and optionally one per
+      numerical knob the others do not vary (each feeds the accretion outcome of the accuracy-versus-cost section)
     required: [standard, omega0, gravity_dt, particles, restitution, friction, sizes, optical_depth, density,
                aggregates, gravity_method, snapshots]
     properties:
@@ -231,3 +233,8 @@ properties:
       aggregates: {$ref: "#/$defs/experiment", description: "aggregate spin and shape (Fig. 12)"}
       gravity_method: {$ref: "#/$defs/experiment", description: "gravity expansion x dT (Fig. 13, Appendix A)"}
       snapshots: {$ref: "#/$defs/experiment", description: "large-N snapshots (Figs. 1, 2, 5)"}
+      steps_per_impact: {$ref: "#/$defs/experiment", description: "RK4 steps per impact (accuracy versus cost)"}
+      stepping: {$ref: "#/$defs/experiment", description: "fast against paper stepping (accuracy versus cost)"}
+      integrator: {$ref: "#/$defs/experiment", description: "contact integrator (accuracy versus cost)"}
+      gravity_expansion: {$ref: "#/$defs/experiment", description: "linear or constant gravity (accuracy versus cost)"}
+      gravity_precision: {$ref: "#/$defs/experiment", description: "gravity in double or mixed precision (accuracy versus cost)"}

@@ -83,6 +83,11 @@ experiments:
     set: {friction.enabled: true, friction.k_f: 0.1}
     a_km: [170000]
     seeds: 1
+  steps_per_impact: {dim: steps_per_impact, parameter: steps_per_impact, values: [50, 100]}
+  stepping: {dim: stepping, parameter: stepping, values: [fast, paper]}
+  integrator: {dim: integrator, parameter: integrator, values: [rk4_split, rk4_onset]}
+  gravity_expansion: {dim: expansion, parameter: gravity.expansion, values: [linear, constant]}
+  gravity_precision: {dim: precision, parameter: gravity.precision, values: [double, mixed]}
   snapshots:
     set: {n_particles: 80, gravity.r_grav: 12.0}
     a_km: [140000, 170000]

@@ -243,6 +243,15 @@ def test_run_ids_and_paths() -> None:
 # --------------------------------------------------------------------------------------------------------------------
 # Identical runs are simulated once
 
+# The knob experiments' values that are the standard scene's own (50 RK4 steps per impact, fast stepping, the
+# catch-up integrator, linear gravity in double precision) in every configuration.
+KNOB_TWINS: dict[tuple[str, str], tuple[str, str]] = {
+    ("steps_per_impact", "50"): ("standard", "all"),
+    ("stepping", "fast"): ("standard", "all"),
+    ("integrator", "rk4_onset"): ("standard", "all"),
+    ("gravity_expansion", "linear"): ("standard", "all"),
+    ("gravity_precision", "double"): ("standard", "all"),
+}
 # Which value of each experiment of config/smoke.yaml is the same simulation as another experiment's (reasoned
 # from the configuration by hand): the standard scene has omega0/Omega = 100, dT = 0.001 orbits, N = 50 with
 # R_grav = 10 m and q_H = 5, Bridges restitution, no friction, identical sizes, tau = 0.25, rho = 900 kg m^-3.
@@ -257,6 +266,7 @@ SMOKE_TWINS: dict[tuple[str, str], tuple[str, str]] = {
     ("optical_depth", "0.25"): ("standard", "all"),
     ("density", "900_bridges"): ("standard", "all"),
     ("snapshots", "all"): ("particles", "80"),
+    **KNOB_TWINS,
 }
 
 
@@ -320,14 +330,15 @@ def test_standard_valued_points_map_to_the_standard_run(smoke: survey.Survey) ->
     assert smoke.sources["omega0/omega0_over_omega~200/a_km~140000/seed~01"] in smoke.runs
     # every point has a source, and every source is a run
     n_points = sum(len(list(e.points())) for e in smoke.experiments.values())
-    assert len(smoke.sources) == n_points == 73
+    assert len(smoke.sources) == n_points == 113
     assert set(smoke.sources.values()) == set(smoke.runs)
 
 
 def test_smoke_distinct_runs_equal_an_independent_count(smoke: survey.Survey) -> None:
     # standard 4; omega0 200, dT 0.005, N 80, eps 0.1, k_f 0.1, power law, tau 0.1, rho 450: 4 each;
-    # aggregates 1 (3 orbits, not the friction runs), gravity_method 2, snapshots 0 (particles N = 80)
-    assert count_distinct(SMOKE, SMOKE_TWINS) == 4 + 8 * 4 + 1 + 2 + 0
+    # aggregates 1 (3 orbits, not the friction runs), gravity_method 2, snapshots 0 (particles N = 80);
+    # 100 steps per impact, paper stepping, rk4_split, constant gravity, mixed precision: 4 each
+    assert count_distinct(SMOKE, SMOKE_TWINS) == 4 + 8 * 4 + 1 + 2 + 0 + 5 * 4
     assert len(smoke.runs) == count_distinct(SMOKE, SMOKE_TWINS)
 
 
@@ -354,12 +365,14 @@ PAPER_TWINS: dict[tuple[str, str], tuple[str, str]] = {
     ("density", "900_bridges"): ("standard", "all"),
     ("density", "900_0.5"): ("restitution", "0.5"),
     ("snapshots", "all"): ("particles", "5000"),
+    **KNOB_TWINS,
 }
 # standard 31 distances x 20 seeds; omega0 5 new values x 23 x 20; gravity_dt 1 x 23 x 20; particles 3 x 23 x 20;
 # restitution 2 x 31 x 20; friction 4 x 31 x 20; sizes: power law 36 x 20 + identical at the 5 distances inside the
 # standard grid's start (115 000-119 000) x 20; optical_depth 4 x 31 x 20 + tau = 0.25 at 151 000-155 000 x 20;
-# density 2 x 39 x 20 (rho = 450); aggregates 9 x 3; gravity_method 4; snapshots 0
-PAPER_RUNS = 620 + 2300 + 460 + 1380 + 1240 + 2480 + (720 + 100) + (2480 + 100) + 1560 + 27 + 4 + 0
+# density 2 x 39 x 20 (rho = 450); aggregates 9 x 3; gravity_method 4; snapshots 0; the knobs' 7 values other than
+# the standard's (25 and 100 steps per impact, paper stepping, rk4_split, rk4, constant gravity, mixed) x 11 x 20
+PAPER_RUNS = 620 + 2300 + 460 + 1380 + 1240 + 2480 + (720 + 100) + (2480 + 100) + 1560 + 27 + 4 + 0 + 1540
 
 
 def test_paper_twins_are_what_the_config_says() -> None:
@@ -378,7 +391,7 @@ def test_paper_twins_are_what_the_config_says() -> None:
     assert (standard.n_particles, standard.gravity.r_grav, standard.gravity.dt_orbits) == (500, 30.0, 0.001)
     assert (standard.impacts.omega0_over_omega, standard.impacts.restitution) == (400, "bridges")
     assert (standard.tau, standard.friction.enabled, standard.sizes.law) == (0.25, False, "identical")
-    assert count_distinct(paper, PAPER_TWINS) == PAPER_RUNS == 13471
+    assert count_distinct(paper, PAPER_TWINS) == PAPER_RUNS == 15011
 
 
 def test_paper_distinct_runs_equal_an_independent_count() -> None:

@@ -358,13 +358,20 @@ def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
         assert f'id="{table}"' in page
     assert page.count("<table") >= 4
     # The accuracy-versus-cost section: the study's table (a row per knob value, the paper survey's core-hours) and
-    # the accretion outcome of the survey's own knob experiments (a row per value of omega0, gravity_dt, particles)
+    # the accretion outcome of the survey's own knob experiments (a row per value of each, in the study's order)
     assert 'id="accuracy"' in page and "Accuracy versus cost" in page
     section = page[page.index('<section id="accuracy">') : page.index('<section id="provenance">')]
     assert section.count("<table") == 2 and "rk4_split" in section and "core-hours" in section
     accretion = section[section.index('id="accuracy_accretion"') :]
-    values = sum(len(SMOKE["experiments"][e]["values"]) for e in ("omega0", "gravity_dt", "particles"))
-    assert accretion.count("<tr>") == values + 1 and accretion.count("most accurate)</small>") == 3
+    knobs = ("omega0", "steps_per_impact", "gravity_dt", "particles", "gravity_expansion", "stepping")
+    knobs += ("gravity_precision", "integrator")
+    values = sum(len(SMOKE["experiments"][e]["values"]) for e in knobs)
+    assert accretion.count("<tr>") == values + 1 and accretion.count("most accurate)</small>") == len(knobs)
+    for most_accurate, default in (("paper", "fast"), ("rk4_split", "rk4_onset"), ("100", "50")):
+        assert f"{most_accurate} <small>(most accurate)</small>" in accretion
+        assert f"{default} <small>(default)</small>" in accretion
+    assert "linear <small>(default, most accurate)</small>" in accretion
+    assert "Not here" not in accretion
     assert "smoke survey" in page and "toy size for testing the workflow" in page
     visible = re.sub(r"<!--.*?-->", "", page, flags=re.S)
     assert not re.search(r"\$(title|heading|subtitle|banner|contents|body|footer)\b", visible)  # all filled in
@@ -408,7 +415,7 @@ def test_smoke_report_renders_in_a_browser(smoke_results: Path, tmp_path: Path) 
 
 @pytest.fixture(scope="module")
 def paper_dry_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[subprocess.Popen[str], Path]]:
-    """`snakemake -n` of config/paper.yaml (~14 000 jobs, 1-3 min of one core), started in the background: the smoke
+    """`snakemake -n` of config/paper.yaml (~15 000 jobs, 1-3 min of one core), started in the background: the smoke
     survey below requests it first, so the dry run uses the core its serial steps leave idle."""
     workdir = tmp_path_factory.mktemp("paper")
     cmd = [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--directory", str(workdir)]
@@ -432,6 +439,6 @@ def test_paper_dry_run_job_count(paper_dry_run: tuple[subprocess.Popen[str], Pat
     assert returncode == 0, text[-6000:]
     stats = job_stats(text)
     assert stats["simulate"] == PAPER_RUNS
-    assert stats["gather"] == stats["analyse"] == 12
+    assert stats["gather"] == stats["analyse"] == 12 + 5  # DESIGN.md section 7's and the 5 knob experiments
     assert (stats["table"], stats["figure"], stats["report"], stats["bench"], stats["all"]) == (4, 13, 1, 1, 1)
     assert (stats["accuracy_cost"], stats["figure_accuracy_cost"]) == (1, 1)

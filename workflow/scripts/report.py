@@ -491,11 +491,32 @@ def accuracy_section(
 
 # The survey's experiments that vary a numerical knob (paper Table 1): experiment -> (knob, scene key, its most
 # accurate value: the largest or the smallest).
-ACCRETION_KNOBS = {
+# The experiments that vary one numerical knob alone: (the knob as the accuracy table names it, its scene key, its
+# most accurate value: a rule over numbers, or the value itself where the values are words).
+ACCRETION_KNOBS: dict[str, tuple[str, str, Any]] = {
     "omega0": ("ω<sub>0</sub>/Ω", "impacts.omega0_over_omega", max),
+    "steps_per_impact": ("RK4 steps per impact", "steps_per_impact", max),
     "gravity_dt": ("ΔT [orbits]", "gravity.dt_orbits", min),
     "particles": ("N", "n_particles", max),
+    "gravity_expansion": ("gravity expansion", "gravity.expansion", "linear"),
+    "stepping": ("stepping scheme", "stepping", "paper"),
+    "gravity_precision": ("gravity precision", "gravity.precision", "double"),
+    "integrator": ("contact integrator", "integrator", "rk4_split"),
 }
+
+
+def _most_accurate(rule: Any, labels: list[str]) -> str | None:
+    """The knob's most accurate value among the experiment's labels, None where it has none (a configuration may
+    label numeric values in words, or leave the most accurate word out)."""
+    if isinstance(rule, str):
+        return rule if rule in labels else None
+    return rule(labels, key=float) if all(_is_number(v) for v in labels) else None
+
+
+def _same_value(label: str, value: Any) -> bool:
+    if isinstance(value, str):
+        return label == value
+    return _is_number(label) and float(label) == float(value)
 
 
 def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, label: str, reduced: bool) -> str:
@@ -507,48 +528,64 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
     from ringsim.scene import Scene
 
     base = Scene.standard().with_values(json.loads(config_json).get("scene") or {})
-    rows, runs, hours, included = [], 0, 0.0, []
+    by_experiment = {}
     for path in analysis_paths:
         with xr.open_dataset(path) as ds:
             experiment = str(ds.attrs.get("experiment") or Path(path).stem)
-            labels = [str(v) for v in ds["value"].values]
-            if experiment not in ACCRETION_KNOBS or len(labels) < 2 or not all(_is_number(v) for v in labels):
-                continue  # a configuration may label its values in words: then no value is "most accurate"
-            knob, key, most_accurate = ACCRETION_KNOBS[experiment]
-            reference = most_accurate(labels, key=float)
-            included.append(experiment)
-            node: Any = base
-            for part in key.split("."):
-                node = getattr(node, part)
-            runs += int(ds.attrs.get("n_runs", 0))
-            hours += float(ds.attrs.get("cpu_hours", 0.0))
-            for k, row in enumerate(accretion_deviation(ds, reference)):
-                flags = (("default", float(row["value"]) == float(node)), ("most accurate", row["reference"]))
-                marks = [mark for mark, on in flags if on]
-                value = esc(row["value"]) + (f" <small>({', '.join(marks)})</small>" if marks else "")
-                shift = row["begins_shift_km"]
-                begins = f"{row['begins_km']:,.0f}" if math.isfinite(row["begins_km"]) else "none within the grid"
-                rows.append(
-                    f'<tr><td class="label">{knob if k == 0 else ""}</td><td>{value}</td>'
-                    f'<td class="num">{sig(row["cpu_seconds_per_run"])}</td>'
-                    f'<td class="num">{sig(row["cost_ratio"])}</td>'
-                    f'<td class="num">{row["runs"]}</td><td class="num">{sig(row["outcome_deviation"], 2)}</td>'
-                    f'<td class="num">{sig(row["min_fisher_p"], 2)}</td>'
-                    f'<td class="num">{begins}</td>'
-                    f'<td class="num">{signed(shift) if math.isfinite(shift) else NOT_MEASURED}</td></tr>'
-                )
+            if experiment in ACCRETION_KNOBS:
+                by_experiment[experiment] = ds.load()
+    rows, runs, hours, included, missing = [], 0, 0.0, [], []
+    for experiment, (knob, key, rule) in ACCRETION_KNOBS.items():  # in the accuracy table's order
+        ds = by_experiment.get(experiment)
+        labels = [str(v) for v in ds["value"].values] if ds is not None else []
+        reference = _most_accurate(rule, labels) if len(labels) >= 2 else None
+        if ds is None or reference is None:
+            missing.append(knob)
+            continue
+        included.append(experiment)
+        node: Any = base
+        for part in key.split("."):
+            node = getattr(node, part)
+        runs += int(ds.attrs.get("n_runs", 0))
+        hours += float(ds.attrs.get("cpu_hours", 0.0))
+        for k, row in enumerate(accretion_deviation(ds, reference)):
+            flags = (("default", _same_value(row["value"], node)), ("most accurate", row["reference"]))
+            marks = [mark for mark, on in flags if on]
+            value = esc(row["value"]) + (f" <small>({', '.join(marks)})</small>" if marks else "")
+            shift = row["begins_shift_km"]
+            begins = f"{row['begins_km']:,.0f}" if math.isfinite(row["begins_km"]) else "none within the grid"
+            rows.append(
+                f'<tr><td class="label">{knob if k == 0 else ""}</td><td>{value}</td>'
+                f'<td class="num">{sig(row["cpu_seconds_per_run"])}</td>'
+                f'<td class="num">{sig(row["cost_ratio"])}</td>'
+                f'<td class="num">{row["runs"]}</td><td class="num">{sig(row["outcome_deviation"], 2)}</td>'
+                f'<td class="num">{sig(row["min_fisher_p"], 2)}</td>'
+                f'<td class="num">{begins}</td>'
+                f'<td class="num">{signed(shift) if math.isfinite(shift) else NOT_MEASURED}</td></tr>'
+            )
     if not rows:
         return ""
     survey = f'<span class="survey">{esc(label)}</span>' + (" (reduced: see the banner)" if reduced else "")
     table_caption = (
-        "<strong>Accretion outcome against cost.</strong> The survey's own runs of the experiments that vary a "
-        "numerical knob (Table 1), each value against the knob's most accurate one at the distances both ran: "
-        "<em>outcome deviation</em> = the mean over the distances of |p − p<sub>most accurate</sub>|, p the fraction "
-        "of seeds that accrete (method 1, 2-orbit survival; 0 = the same outcome everywhere, 1 = the opposite); "
+        "<strong>Accretion outcome against cost.</strong> The survey's own runs of the experiments that vary one "
+        "numerical knob alone (Table 1's and one per knob of the study above), each value against the knob's most "
+        "accurate one at the distances both ran: <em>outcome deviation</em> = the mean over the distances of "
+        "|p − p<sub>most accurate</sub>|, p the fraction of seeds that accrete (method 1, 2-orbit survival; 0 = the "
+        "same outcome everywhere, 1 = the opposite); "
         "<em>smallest Fisher p</em> = the smallest two-sided Fisher exact p-value of the two seed counts over the "
         "distances (below ~0.01 a real difference; with few seeds no difference can reach it); the shift of "
         "<em>accretion begins</em> against the most accurate value; wall time of one run on one core, the mean "
         f"over the value's runs. Measured for the {survey}."
+    )
+    notes = (
+        f'<p class="note">Not here: {", ".join(missing)} (no experiment of this configuration varies each alone with '
+        "its most accurate value among its values; config/config.yaml has one for each).</p>\n"
+        if missing
+        else ""
+    )
+    notes += (
+        "<p class=\"note\">The stepping scheme's rows rest on this survey's seeds alone; <code>ringsim validate-fast"
+        "</code> also tests fast against paper mode on the steady state's observables (README).</p>\n"
     )
     return (
         '<section class="item" id="accuracy_accretion">\n<h3>Accretion outcome against each knob</h3>\n'
@@ -556,10 +593,7 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
         "<th>Knob</th><th>Value</th><th>Wall time [s per run]</th><th>Ratio</th><th>Runs</th>"
         "<th>Outcome deviation</th><th>Smallest Fisher p</th><th>Accretion begins [km]</th><th>Shift [km]</th>"
         "</tr></thead><tbody>" + "".join(rows) + "</tbody></table></div>\n"
-        '<p class="note">Not here: the gravity expansion and precision (no accretion experiment varies them alone: '
-        "the gravity_method runs of Fig. 13 vary expansion and ΔT together, at one distance), the stepping scheme "
-        "(the survey runs fast mode; <code>ringsim validate-fast --accretion-distances</code> compares the accretion "
-        "counts of both modes, README), the contact integrator (no accretion experiment varies it).</p>\n"
+        f"{notes}"
         f'<p class="rests">{survey}; rests on: {runs} runs, {sig(hours)} CPU-hours (experiments '
         f"{', '.join(included)}).</p>\n</section>"
     )
