@@ -378,6 +378,32 @@ def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
     assert not re.search(r'src="(?!data:)', page)  # self-contained: no external images or scripts
 
 
+def test_accretion_outcome_names_the_knobs_a_configuration_leaves_out(smoke_results: Path) -> None:
+    """A configuration without some knob experiments (or without a knob's most accurate value) gets rows for the
+    others and a note naming the rest, in the accuracy table's order."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("report_script", ROOT / "workflow" / "scripts" / "report.py")
+    assert spec is not None and spec.loader is not None
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    analysis = smoke_results / "analysis"
+    config = json.dumps({"scene": SMOKE["scene"]})
+    section = report.accretion_outcome_section(
+        [str(analysis / f"{name}.nc") for name in ("stepping", "omega0", "standard")], config, "smoke survey", True
+    )
+    assert section.count("<tr>") == 1 + 2 + 2 and section.index("ω<sub>0</sub>/Ω") < section.index("stepping scheme")
+    assert (
+        "Not here: RK4 steps per impact, ΔT [orbits], N, gravity expansion, gravity precision, contact integrator"
+        in (section)
+    )
+    assert "paper <small>(most accurate)</small>" in section and "fast <small>(default)</small>" in section
+    assert report.accretion_outcome_section([str(analysis / "standard.nc")], config, "smoke survey", True) == ""
+    # values without the knob's most accurate one, or numbers labelled in words, are not compared
+    assert report._most_accurate("paper", ["fast", "fast_wide"]) is None
+    assert report._most_accurate(max, ["100", "200"]) == "200" and report._most_accurate(max, ["soft", "200"]) is None
+
+
 def test_smoke_report_renders_in_a_browser(smoke_results: Path, tmp_path: Path) -> None:
     from matplotlib.image import imread
 
