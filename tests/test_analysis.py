@@ -296,3 +296,34 @@ def test_accretion_deviation_against_hand_values() -> None:
     assert other["cpu_seconds_per_run"] == pytest.approx(13.5) and other["cost_ratio"] == pytest.approx(1.5)
     with pytest.raises(ValueError, match="reference value 'best' is not allowed"):
         analysis.accretion_deviation(ds, "best")
+    # No steady-state distance asked for, or one the experiment did not run: no c_total comparison
+    assert math.isnan(other["c_total_deviation"]) and math.isnan(other["c_total_p"])
+
+
+def test_steady_state_deviation_is_welchs_test() -> None:
+    """The c_total comparison at the steady-state distance against scipy's Welch test from the same summary (seed
+    mean, standard error, number of seeds); a value with one seed there, or absent, is not compared."""
+    from scipy import stats
+
+    nan = math.nan
+    ds = xr.Dataset(
+        {
+            "n_seeds": (("value", "a_km"), [[5.0, 5.0], [3.0, 3.0], [1.0, 4.0]]),
+            "p_accreted_2": (("value", "a_km"), [[0.0, 0.2], [0.0, 0.0], [0.0, 0.25]]),
+            "cpu_hours": (("value", "a_km"), [[0.01, 0.01], [0.01, 0.01], [0.01, 0.01]]),
+            "begins_km": (("value",), [140000.0, nan, 140000.0]),
+            "c_total": (("value", "a_km"), [[0.0040, 0.0050], [0.0046, 0.0051], [0.0041, 0.0052]]),
+            "c_total_sem": (("value", "a_km"), [[0.0001, 0.0002], [0.0003, 0.0001], [0.0, 0.0001]]),
+        },
+        coords={"value": ["ref", "other", "single"], "a_km": [130000, 140000]},
+    )
+    ref, other, single = analysis.accretion_deviation(ds, "ref", steady_a_km=130000)
+    assert (ref["c_total_deviation"], ref["c_total_deviation_se"], ref["c_total_p"]) == (0.0, 0.0, 1.0)
+    assert other["c_total_deviation"] == pytest.approx(0.15)  # 0.0046 / 0.0040 − 1
+    assert other["c_total_deviation_se"] == pytest.approx(math.hypot(0.0001, 0.0003) / 0.0040)
+    want = stats.ttest_ind_from_stats(
+        0.0046, 0.0003 * math.sqrt(3), 3, 0.0040, 0.0001 * math.sqrt(5), 5, equal_var=False
+    ).pvalue
+    assert other["c_total_p"] == pytest.approx(want, rel=1e-9) and 0.0 < want < 1.0
+    assert math.isnan(single["c_total_deviation"]) and math.isnan(single["c_total_p"])
+    assert math.isnan(analysis.accretion_deviation(ds, "ref", steady_a_km=150000)[1]["c_total_p"])

@@ -371,6 +371,9 @@ def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
         assert f"{most_accurate} <small>(most accurate)</small>" in accretion
         assert f"{default} <small>(default)</small>" in accretion
     assert "linear <small>(default, most accurate)</small>" in accretion
+    steady = SMOKE["steady_state"]["a_km"]  # a distance every knob experiment ran: each row compares c_total
+    assert f"<th>c<sub>total</sub> at {steady:,} km</th><th>Welch p</th>" in accretion
+    assert len(re.findall(r'<td class="num">[+−][0-9.]+ % ± [0-9.]+ %</td>', accretion)) == values - len(knobs)
     assert "Not here" not in accretion
     assert "smoke survey" in page and "toy size for testing the workflow" in page
     visible = re.sub(r"<!--.*?-->", "", page, flags=re.S)

@@ -481,13 +481,16 @@ def analyse(ds: Any, bootstrap: Mapping[str, Any]) -> Any:
 # Accretion outcome against a knob's most accurate value
 
 
-def accretion_deviation(ds: Any, reference: str) -> list[dict[str, Any]]:
+def accretion_deviation(ds: Any, reference: str, steady_a_km: float | None = None) -> list[dict[str, Any]]:
     """How each value of an analysed experiment (:func:`analyse`'s output) moves the accretion outcome away from the
     value `reference` (the knob's most accurate one), at the distances where both ran. Per value: the mean over
     those distances of |p(value) − p(reference)|, p the fraction of seeds accreting (method 1, 2-orbit survival;
     0 to 1), the smallest Fisher exact p-value of the two seed counts over the distances (a real difference is
     one below the chosen level), the shift of "accretion begins" (km, NaN where either has none), and the mean CPU
-    seconds per run with its ratio to the reference's."""
+    seconds per run with its ratio to the reference's. With `steady_a_km` (a distance of the steady state, km), also
+    the steady state's c_total there against the reference's: the relative difference, its standard error from the
+    two seed means' standard errors, and Welch's two-sided p-value (Welch–Satterthwaite degrees of freedom); NaN
+    where either did not run there or has fewer than 2 seeds."""
     from scipy import stats
 
     labels = [str(v) for v in ds["value"].values]
@@ -506,9 +509,29 @@ def accretion_deviation(ds: Any, reference: str) -> list[dict[str, Any]]:
         hits, ref_hits = round(p[i, k] * n[i, k]), round(p[r, k] * n[r, k])
         return float(stats.fisher_exact([[hits, n[i, k] - hits], [ref_hits, n[r, k] - ref_hits]]).pvalue)
 
+    def steady(i: int) -> tuple[float, float, float]:
+        distances = [float(a) for a in ds["a_km"].values]
+        if steady_a_km is None or float(steady_a_km) not in distances:
+            return math.nan, math.nan, math.nan
+        k = distances.index(float(steady_a_km))
+        c = np.asarray(ds["c_total"].values, dtype=np.float64)[:, k]
+        se = np.asarray(ds["c_total_sem"].values, dtype=np.float64)[:, k]
+        if min(n[i, k], n[r, k]) < 2 or not np.isfinite([c[i], c[r], se[i], se[r]]).all():
+            return math.nan, math.nan, math.nan
+        if i == r:
+            return 0.0, 0.0, 1.0
+        var = se[i] ** 2 + se[r] ** 2
+        relative_se = math.sqrt(var) / c[r]
+        if var == 0.0:
+            return float(c[i] / c[r] - 1.0), 0.0, math.nan
+        dof = var**2 / (se[i] ** 4 / (n[i, k] - 1) + se[r] ** 4 / (n[r, k] - 1))
+        p_value = float(2.0 * stats.t.sf(abs(c[i] - c[r]) / math.sqrt(var), dof))
+        return float(c[i] / c[r] - 1.0), float(relative_se), p_value
+
     rows = []
     for i, label in enumerate(labels):
         both = (n[i] > 0) & (n[r] > 0)
+        c_dev, c_dev_se, c_p = steady(i)
         p_values = [fisher_p(i, k) for k in np.flatnonzero(both)]
         cost = seconds_per_run(i)
         rows.append(
@@ -523,6 +546,9 @@ def accretion_deviation(ds: Any, reference: str) -> list[dict[str, Any]]:
                 "begins_shift_km": float(begins[i] - begins[r]),
                 "cpu_seconds_per_run": cost,
                 "cost_ratio": cost / seconds_per_run(r),
+                "c_total_deviation": c_dev,
+                "c_total_deviation_se": c_dev_se,
+                "c_total_p": c_p,
             }
         )
     return rows

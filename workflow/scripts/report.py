@@ -527,7 +527,9 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
     from ringsim.analysis import accretion_deviation
     from ringsim.scene import Scene
 
-    base = Scene.standard().with_values(json.loads(config_json).get("scene") or {})
+    config = json.loads(config_json)
+    base = Scene.standard().with_values(config.get("scene") or {})
+    steady_a_km = (config.get("steady_state") or {}).get("a_km")
     by_experiment = {}
     for path in analysis_paths:
         with xr.open_dataset(path) as ds:
@@ -548,7 +550,7 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
             node = getattr(node, part)
         runs += int(ds.attrs.get("n_runs", 0))
         hours += float(ds.attrs.get("cpu_hours", 0.0))
-        for k, row in enumerate(accretion_deviation(ds, reference)):
+        for k, row in enumerate(accretion_deviation(ds, reference, steady_a_km)):
             flags = (("default", _same_value(row["value"], node)), ("most accurate", row["reference"]))
             marks = [mark for mark, on in flags if on]
             value = esc(row["value"]) + (f" <small>({', '.join(marks)})</small>" if marks else "")
@@ -561,21 +563,26 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
                 f'<td class="num">{row["runs"]}</td><td class="num">{sig(row["outcome_deviation"], 2)}</td>'
                 f'<td class="num">{sig(row["min_fisher_p"], 2)}</td>'
                 f'<td class="num">{begins}</td>'
-                f'<td class="num">{signed(shift) if math.isfinite(shift) else NOT_MEASURED}</td></tr>'
+                f'<td class="num">{signed(shift) if math.isfinite(shift) else NOT_MEASURED}</td>'
+                f'<td class="num">{_percent_with_error(row["c_total_deviation"], row["c_total_deviation_se"])}</td>'
+                f'<td class="num">{sig(row["c_total_p"], 2)}</td></tr>'
             )
     if not rows:
         return ""
     survey = f'<span class="survey">{esc(label)}</span>' + (" (reduced: see the banner)" if reduced else "")
+    steady_where = f"{float(steady_a_km):,.0f} km" if steady_a_km is not None else "the steady-state distance"
     table_caption = (
-        "<strong>Accretion outcome against cost.</strong> The survey's own runs of the experiments that vary one "
-        "numerical knob alone (Table 1's and one per knob of the study above), each value against the knob's most "
-        "accurate one at the distances both ran: <em>outcome deviation</em> = the mean over the distances of "
-        "|p − p<sub>most accurate</sub>|, p the fraction of seeds that accrete (method 1, 2-orbit survival; 0 = the "
-        "same outcome everywhere, 1 = the opposite); "
-        "<em>smallest Fisher p</em> = the smallest two-sided Fisher exact p-value of the two seed counts over the "
-        "distances (below ~0.01 a real difference; with few seeds no difference can reach it); the shift of "
-        "<em>accretion begins</em> against the most accurate value; wall time of one run on one core, the mean "
-        f"over the value's runs. Measured for the {survey}."
+        "<strong>Accretion outcome and steady state against cost.</strong> The survey's own runs of the "
+        "experiments that vary one numerical knob alone (Table 1's and one per knob of the study above), each value "
+        "against the knob's most accurate one at the distances both ran: <em>outcome deviation</em> = the mean over "
+        "the distances of |p − p<sub>most accurate</sub>|, p the fraction of seeds that accrete (method 1, 2-orbit "
+        "survival; 0 = the same outcome everywhere, 1 = the opposite); <em>smallest Fisher p</em> = the smallest "
+        "two-sided Fisher exact p-value of the two seed counts over the distances (below ~0.01 a real difference; "
+        "with few seeds no difference can reach it); the shift of <em>accretion begins</em> against the most "
+        f"accurate value; <em>c<sub>total</sub></em> at {steady_where}: the steady state's seed-mean velocity "
+        "dispersion against the most accurate value's, relative, ± the standard error from the two seed means', and "
+        "Welch's two-sided p-value of the difference; wall time of one run on one core, "
+        f"the mean over the value's runs. Measured for the {survey}."
     )
     notes = (
         f'<p class="note">Not here: {", ".join(missing)} (no experiment of this configuration varies each alone with '
@@ -588,15 +595,26 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
         "</code> also tests fast against paper mode on the steady state's observables (README).</p>\n"
     )
     return (
-        '<section class="item" id="accuracy_accretion">\n<h3>Accretion outcome against each knob</h3>\n'
+        '<section class="item" id="accuracy_accretion">\n'
+        "<h3>Accretion outcome and steady state against each knob</h3>\n"
         f'<div class="scroll"><table class="ringsim-table accuracy"><caption>{table_caption}</caption><thead><tr>'
         "<th>Knob</th><th>Value</th><th>Wall time [s per run]</th><th>Ratio</th><th>Runs</th>"
         "<th>Outcome deviation</th><th>Smallest Fisher p</th><th>Accretion begins [km]</th><th>Shift [km]</th>"
+        f"<th>c<sub>total</sub> at {steady_where}</th><th>Welch p</th>"
         "</tr></thead><tbody>" + "".join(rows) + "</tbody></table></div>\n"
         f"{notes}"
         f'<p class="rests">{survey}; rests on: {runs} runs, {sig(hours)} CPU-hours (experiments '
         f"{', '.join(included)}).</p>\n</section>"
     )
+
+
+def _percent_with_error(value: float, error: float) -> str:
+    """'+1.2 % ± 0.8 %' for relative values, '0' for the reference itself, '–' where not measured."""
+    if not (math.isfinite(value) and math.isfinite(error)):
+        return NOT_MEASURED
+    if value == 0.0 and error == 0.0:
+        return "0"
+    return f"{100.0 * value:+.1f} % ± {100.0 * error:.1f} %".replace("-", "−")
 
 
 def _is_number(text: str) -> bool:
@@ -802,7 +820,7 @@ def write_report(
             entries = [("accuracy_cost", heading)]
             accretion = accretion_outcome_section(analyses, config_json, label, bool(reduced_text))
             if accretion:
-                entries.append(("accuracy_accretion", "Accretion outcome against each knob"))
+                entries.append(("accuracy_accretion", "Accretion outcome and steady state against each knob"))
             body.append(f'<section id="accuracy">\n<h2>Accuracy versus cost</h2>\n{html_text}\n{accretion}\n</section>')
             contents.append(("accuracy", "Accuracy versus cost", entries))
         body.append(
