@@ -489,8 +489,6 @@ def accuracy_section(
     return title, "\n".join(parts)
 
 
-# The survey's experiments that vary a numerical knob (paper Table 1): experiment -> (knob, scene key, its most
-# accurate value: the largest or the smallest).
 # The experiments that vary one numerical knob alone: (the knob as the accuracy table names it, its scene key, its
 # most accurate value: a rule over numbers, or the value itself where the values are words).
 ACCRETION_KNOBS: dict[str, tuple[str, str, Any]] = {
@@ -520,8 +518,9 @@ def _same_value(label: str, value: Any) -> bool:
 
 
 def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, label: str, reduced: bool) -> str:
-    """The accretion outcome's deviation from each knob's most accurate value, from the survey's own runs of the
-    experiments that vary a numerical knob (ringsim.analysis.accretion_deviation); '' when it has none of them."""
+    """The accretion outcome's and the steady state's c_total deviation from each knob's most accurate value, from
+    the survey's own runs of the experiments that vary one numerical knob alone (ringsim.analysis.accretion_deviation,
+    in ACCRETION_KNOBS' order); '' when it has none of them."""
     import xarray as xr
 
     from ringsim.analysis import accretion_deviation
