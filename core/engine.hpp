@@ -135,6 +135,7 @@ class Engine final : public Simulation {
     neighbours_.valid = false;
     gravity_stale_ = true;
     paper_until_ = -1;
+    paper_span_ = paper_intervals_min;
   }
 
   Checkpoint checkpoint() const override {
@@ -153,6 +154,7 @@ class Engine final : public Simulation {
     }
     c.impacts = impact_log_;
     c.paper_until = paper_until_;
+    c.paper_span = paper_span_;
     c.counters = counters_;
     return c;
   }
@@ -184,6 +186,10 @@ class Engine final : public Simulation {
     neighbours_.valid = false;
     impact_log_ = c.impacts;
     paper_until_ = c.paper_until;
+    if (c.paper_span < paper_intervals_min || c.paper_span > paper_intervals_max)
+      throw std::invalid_argument("checkpoint paper_span = " + std::to_string(c.paper_span) + " is not allowed: must be " +
+                                  std::to_string(paper_intervals_min) + " to " + std::to_string(paper_intervals_max));
+    paper_span_ = c.paper_span;
     counters_ = c.counters;
   }
 
@@ -226,7 +232,12 @@ class Engine final : public Simulation {
   // wider list, the group's copies, the test itself). Measured in the standard layer at 145 000 km: fast mode's
   // step took 0.97 of paper mode's time at busy 0.53, 1.13 at 0.59 and 1.2 at 0.89.
   static constexpr double paper_fraction = 0.6;
-  static constexpr std::int64_t paper_intervals = 8;
+  // The paper span, in gravity intervals: 8 after a gap test that found fewer busy, doubled by each one after a
+  // span that finds as many again, up to 128 (0.128 orbit at ΔT = 0.001): in a lasting aggregate each test costs
+  // a fast step and two list rebuilds for the skins (fast mode took 1.06 of paper mode's time there with spans of
+  // 8; spans of 64 0.98, the standard layer's aggregated state at 145 000 km), while fast mode is back at most a
+  // span after the aggregate breaks up.
+  static constexpr std::int64_t paper_intervals_min = 8, paper_intervals_max = 128;
 
   // The list's skin (m); a change takes effect at the next rebuild, which it makes the next step's.
   void use_skin(double skin) {
@@ -647,8 +658,12 @@ class Engine final : public Simulation {
     step_ += taken;
     counters_.steps += taken;
     ++counters_.fast_steps;
-    if (static_cast<double>(group_.members.size()) >= paper_fraction * static_cast<double>(st_.size()))
-      paper_until_ = (step_ / setup_.steps_per_gravity + paper_intervals) * setup_.steps_per_gravity;
+    if (static_cast<double>(group_.members.size()) >= paper_fraction * static_cast<double>(st_.size())) {
+      paper_until_ = (step_ / setup_.steps_per_gravity + paper_span_) * setup_.steps_per_gravity;
+      paper_span_ = std::min(2 * paper_span_, paper_intervals_max);
+    } else {
+      paper_span_ = paper_intervals_min;
+    }
     check_escaped();
     box_.wrap(st_, time());
     neighbours_.add_paths(path_);
@@ -1082,6 +1097,7 @@ class Engine final : public Simulation {
   Vec3Array forcing_, forcing_rate_, base_acc_, free_pos_, free_vel_, free_spin_;
   double fastest_free_ = 0.0;                                // m s^-1
   std::int64_t paper_until_ = -1;                             // fast mode takes paper steps before this step
+  std::int64_t paper_span_ = paper_intervals_min;              // gravity intervals of the next paper span
   std::int64_t substep_ = 0;                                 // RK4 step of the busy group within the fast step
   double inner_skin_ = 0.0, inner_reach_ = 0.0;              // m, paper mode's skin and 2 r_max + it
   bool audit_ = false;                                       // set_audit

@@ -260,30 +260,37 @@ def test_dense_layer_in_fast_mode():
 
 def test_an_aggregate_holding_every_particle_takes_paper_steps():
     """Where the gap test finds most particles busy (≥ 60 %: here one pre-assembled aggregate of all 80),
-    fast mode takes the next 8 gravity intervals as paper mode's steps: over 0.05 orbit (2000 steps, 40 a gravity
-    interval) one fast step in every 320 steps, every particle-step busy, and the trajectories of paper mode to
-    rounding (measured 1.8e-15 m). A checkpoint taken within such a span resumes bit for bit."""
+    fast mode takes the next gravity intervals as paper mode's steps, 8 of them, then twice as many after each span
+    that ends with the aggregate still there: over 0.075 orbit (3000 steps, 40 a gravity interval) fast steps at
+    intervals 0, 8, 24 and 56 alone, every particle-step busy, and the trajectories of paper mode to rounding
+    (measured 1.8e-15 m). A checkpoint taken within a span resumes bit for bit, the next span's length included
+    (restored at 8 instead of 64, the run would take a fifth fast step at interval 64)."""
     from test_hard_aggregates import L_ROT, N_ROT, RG_ROT, aggregate_scene, aggregate_sim
 
     scene = aggregate_scene(N_ROT, L_ROT, RG_ROT, dt_orbits=0.001)
     fast = aggregate_sim(scene.with_values({"stepping": "fast"}))
     paper = aggregate_sim(scene.with_values({"stepping": "paper"}))
-    steps = round(0.05 * fast.derived["steps_per_orbit"])
-    fast.advance(steps // 2 + 30)
+    steps = round(0.075 * fast.derived["steps_per_orbit"])
+    assert steps == 3000 and fast.derived["steps_per_gravity"] == 40
+    fast.advance(1030)
     saved = fast.checkpoint()
-    fast.advance(steps - steps // 2 - 30)
+    assert saved["paper_until"] == (24 + 32) * 40 and saved["paper_span"] == 64
+    fast.advance(steps - 1030)
     paper.advance(steps)
     resumed = aggregate_sim(scene.with_values({"stepping": "fast"}))
     resumed.restore(saved)
-    resumed.advance(steps - steps // 2 - 30)
+    resumed.advance(steps - 1030)
     assert np.array_equal(resumed.positions, fast.positions) and np.array_equal(resumed.velocities, fast.velocities)
     c = fast.counters
-    assert c["fast_steps"] == -(-steps // (8 * 40)) and c["free_particle_steps"] == 0
+    assert resumed.counters["fast_steps"] == c["fast_steps"] == 4 and c["free_particle_steps"] == 0
     assert c["busy_particle_steps"] == N_ROT * steps
     assert c["impacts"] == paper.counters["impacts"] > 100
     assert np.max(np.abs(fast.positions - paper.positions)) <= 1e-12 * L_ROT
     # a synchronous aggregate rests in the rotating frame: velocities against the box's shear velocity scale
     assert np.max(np.abs(fast.velocities - paper.velocities)) <= 1e-12 * fast.derived["Omega"] * L_ROT
+    saved["paper_span"] = 4
+    with pytest.raises(ValueError, match="paper_span = 4 is not allowed: must be 8 to 128"):
+        resumed.restore(saved)
 
 
 def test_absurd_speed_stops_naming_the_particle():

@@ -449,8 +449,8 @@ def load_checkpoint(path: Path, identity: str) -> tuple[dict[str, Any], dict[str
     if saved != identity:
         raise ValueError(f"checkpoint {path} belongs to another scene or settings; remove it or run with --force")
     core = {k[5:]: v for k, v in arrays.items() if k.startswith("core/")}
-    for key in ("step", "gravity_valid", "gravity_t0", "paper_until"):
-        if key in core:  # paper_until: absent from checkpoints of earlier versions
+    for key in ("step", "gravity_valid", "gravity_t0", "paper_until", "paper_span"):
+        if key in core:  # paper_until, paper_span: absent from checkpoints of earlier versions
             core[key] = core[key].item()
     core["counters"] = json.loads(str(arrays.pop("core_counters")))
     rest = {k: v for k, v in arrays.items() if not k.startswith("core/")}

@@ -135,6 +135,7 @@ py::dict checkpoint_dict(const Checkpoint& c) {
   d["impact_j"] = impacts[1];
   d["impact_speed"] = impacts[2];
   d["paper_until"] = c.paper_until;
+  d["paper_span"] = c.paper_span;
   d["counters"] = counters_dict(c.counters);
   return d;
 }
@@ -181,6 +182,8 @@ Checkpoint checkpoint_from(const py::dict& d) {
   c.counters = counters_from(d["counters"].cast<py::dict>());
   // absent from checkpoints written before fast mode took paper steps in aggregates: a fast step first
   c.paper_until = d.contains("paper_until") ? d["paper_until"].cast<std::int64_t>() : -1;
+  // absent from checkpoints written before the paper spans grew: the shortest span
+  c.paper_span = d.contains("paper_span") ? d["paper_span"].cast<std::int64_t>() : 8;
   return c;
 }
 
