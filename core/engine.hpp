@@ -229,14 +229,19 @@ class Engine final : public Simulation {
   static constexpr double fast_skin = 4.0;
   // A gap test that finds this fraction of the particles busy (aggregates hold most of the box) makes the next
   // gravity intervals paper mode's steps: fast mode's step costs more there for the same RK4 of most particles (the
-  // wider list, the group's copies, the test itself). Measured in the standard layer at 145 000 km: fast mode's
-  // step took 0.97 of paper mode's time at busy 0.53, 1.13 at 0.59 and 1.2 at 0.89.
-  static constexpr double paper_fraction = 0.6;
+  // wider list, the group's copies, the test itself), a cost spread over the fast step's RK4 steps m (20, or the
+  // steps of a gravity interval where fewer), so the fraction is 0.3 + 0.015 m. Measured at m = 20 in the standard
+  // layer at 145 000 km: fast mode's step took 0.97 of paper mode's time at busy 0.53, 1.13 at 0.59 and 1.2 at 0.89;
+  // at m = 10 (ω0/Ω = 100, N = 200, 150 000 km) 1.07 on a layer of busy 0.70 with the fraction 0.6 and 1.00 with
+  // 0.45, while layers of busy 0.27-0.35 kept their 1.13-1.3 times paper mode's speed (0.3 lost it).
+  static double paper_fraction(std::int64_t fast_step_length) {
+    return 0.3 + 0.015 * static_cast<double>(std::min(fast_step_length, max_fast_step));
+  }
   // The paper span, in gravity intervals: 8 after a gap test that found fewer busy, doubled by each one after a
   // span that finds as many again, up to 128 (0.128 orbit at ΔT = 0.001): in a lasting aggregate each test costs
-  // a fast step and two list rebuilds for the skins (fast mode took 1.06 of paper mode's time there with spans of
-  // 8; spans of 64 0.98, the standard layer's aggregated state at 145 000 km), while fast mode is back at most a
-  // span after the aggregate breaks up.
+  // a fast step and two list rebuilds for the skins (fast mode took 1.04 of paper mode's time there with spans of
+  // 8, 1.01 with the doubling, the standard layer's aggregated state at 145 000 km), while fast mode is back at
+  // most a span after the aggregate breaks up.
   static constexpr std::int64_t paper_intervals_min = 8, paper_intervals_max = 128;
 
   // The list's skin (m); a change takes effect at the next rebuild, which it makes the next step's.
@@ -658,7 +663,8 @@ class Engine final : public Simulation {
     step_ += taken;
     counters_.steps += taken;
     ++counters_.fast_steps;
-    if (static_cast<double>(group_.members.size()) >= paper_fraction * static_cast<double>(st_.size())) {
+    const double busy_limit = paper_fraction(std::min(setup_.steps_per_gravity, max_fast_step));
+    if (static_cast<double>(group_.members.size()) >= busy_limit * static_cast<double>(st_.size())) {
       paper_until_ = (step_ / setup_.steps_per_gravity + paper_span_) * setup_.steps_per_gravity;
       paper_span_ = std::min(2 * paper_span_, paper_intervals_max);
     } else {
