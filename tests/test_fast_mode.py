@@ -293,6 +293,39 @@ def test_an_aggregate_holding_every_particle_takes_paper_steps():
         resumed.restore(saved)
 
 
+@pytest.mark.parametrize(("omega0_over_omega", "fast_steps"), [(100, 2), (400, 2 * 20)])
+def test_the_busy_limit_for_paper_steps_follows_the_fast_step_length(omega0_over_omega, fast_steps):
+    """An aggregate of 80 beside 70 free particles keeps 53 % of them busy: above the busy limit of 10-step fast
+    steps (ω0/Ω = 100: 0.3 + 0.015 · 10 = 0.45), so 20 gravity intervals take fast steps at intervals 0 and 8 alone
+    (paper spans of 8, then 16), and below that of 20-step ones (ω0/Ω = 400: 0.6), two fast steps every interval."""
+    from test_hard_aggregates import L_ROT, N_ROT, RADIUS, RG_ROT, aggregate_scene, aggregate_sim
+
+    free = 70
+    scene = aggregate_scene(N_ROT + free, L_ROT, RG_ROT, dt_orbits=0.001, friction=False).with_values(
+        {"impacts.omega0_over_omega": omega0_over_omega, "stepping": "fast"}
+    )
+    clump = aggregate_sim(aggregate_scene(N_ROT, L_ROT, RG_ROT, dt_orbits=0.001, friction=False))
+    omega = scene.derived["Omega"]
+    # the free particles on a grid 7 m apart outside the aggregate's 10 m, at rest in the shear flow
+    grid = [
+        (x, y) for x in np.arange(-28.0, 29.0, 7.0) for y in np.arange(-28.0, 29.0, 7.0) if max(abs(x), abs(y)) > 10
+    ]
+    spots = np.array([(x, y, 0.0) for x, y in grid[:free]])
+    assert len(spots) == free
+    positions = np.vstack([clump.positions, spots])
+    velocities = np.vstack(
+        [clump.velocities, np.column_stack([0 * spots[:, 0], -1.5 * omega * spots[:, 0], 0 * spots[:, 0]])]
+    )
+    sim = Simulation(scene, positions=positions, velocities=velocities, radii=np.full(N_ROT + free, RADIUS))
+    intervals = 20
+    sim.advance(intervals * sim.derived["steps_per_gravity"])
+    c = sim.counters
+    assert sim.derived["steps_per_gravity"] == {100: 10, 400: 40}[omega0_over_omega]
+    assert c["fast_steps"] == fast_steps
+    busy = c["busy_particle_steps"] / c["steps"] / (N_ROT + free)
+    assert 0.45 < busy < 0.6 if omega0_over_omega == 400 else busy > 0.95
+
+
 def test_absurd_speed_stops_naming_the_particle():
     """1e308 m/s: fast mode moves the particle exactly by ~1e308 m, beyond any meaningful image; the run stops at
     that step naming it (paper mode's RK4 overflows instead: test_hard_stability)."""
