@@ -167,6 +167,9 @@ class Engine final : public Simulation {
                                   " particles, the scene " + std::to_string(n));
     for (const auto& p : c.contacts)
       if (p.i >= p.j || p.j >= n) throw std::invalid_argument("checkpoint holds a contact of unknown particles");
+    if (c.paper_span < paper_intervals_min || c.paper_span > paper_intervals_max)
+      throw std::invalid_argument("checkpoint paper_span = " + std::to_string(c.paper_span) + " is not allowed: must be " +
+                                  std::to_string(paper_intervals_min) + " to " + std::to_string(paper_intervals_max));
     if constexpr (Gravity::enabled) {
       if (c.gravity_valid && (!fits(c.gravity_acc) || (gravity_.linear && !fits(c.gravity_jerk))))
         throw std::invalid_argument("checkpoint gravity terms do not fit this scene");
@@ -186,9 +189,6 @@ class Engine final : public Simulation {
     neighbours_.valid = false;
     impact_log_ = c.impacts;
     paper_until_ = c.paper_until;
-    if (c.paper_span < paper_intervals_min || c.paper_span > paper_intervals_max)
-      throw std::invalid_argument("checkpoint paper_span = " + std::to_string(c.paper_span) + " is not allowed: must be " +
-                                  std::to_string(paper_intervals_min) + " to " + std::to_string(paper_intervals_max));
     paper_span_ = c.paper_span;
     counters_ = c.counters;
   }
@@ -234,8 +234,8 @@ class Engine final : public Simulation {
   // layer at 145 000 km: fast mode's step took 0.97 of paper mode's time at busy 0.53, 1.13 at 0.59 and 1.2 at 0.89;
   // at m = 10 (ω0/Ω = 100, N = 200, 150 000 km) 1.07 on a layer of busy 0.70 with the fraction 0.6 and 1.00 with
   // 0.45, while layers of busy 0.27-0.35 kept their 1.13-1.3 times paper mode's speed (0.3 lost it).
-  static double paper_fraction(std::int64_t fast_step_length) {
-    return 0.3 + 0.015 * static_cast<double>(std::min(fast_step_length, max_fast_step));
+  static double paper_fraction(std::int64_t steps_per_gravity) {
+    return 0.3 + 0.015 * static_cast<double>(std::min(steps_per_gravity, max_fast_step));
   }
   // The paper span, in gravity intervals: 8 after a gap test that found fewer busy, doubled by each one after a
   // span that finds as many again, up to 128 (0.128 orbit at ΔT = 0.001): in a lasting aggregate each test costs
@@ -663,7 +663,7 @@ class Engine final : public Simulation {
     step_ += taken;
     counters_.steps += taken;
     ++counters_.fast_steps;
-    const double busy_limit = paper_fraction(std::min(setup_.steps_per_gravity, max_fast_step));
+    const double busy_limit = paper_fraction(setup_.steps_per_gravity);
     if (static_cast<double>(group_.members.size()) >= busy_limit * static_cast<double>(st_.size())) {
       paper_until_ = (step_ / setup_.steps_per_gravity + paper_span_) * setup_.steps_per_gravity;
       paper_span_ = std::min(2 * paper_span_, paper_intervals_max);

@@ -291,6 +291,7 @@ def test_an_aggregate_holding_every_particle_takes_paper_steps():
     saved["paper_span"] = 4
     with pytest.raises(ValueError, match="paper_span = 4 is not allowed: must be 8 to 128"):
         resumed.restore(saved)
+    assert np.array_equal(resumed.positions, fast.positions)  # refused before anything was restored
 
 
 @pytest.mark.parametrize(("omega0_over_omega", "fast_steps"), [(100, 2), (400, 2 * 20)])
