@@ -64,6 +64,25 @@ def test_kept_summaries_are_reused_and_keyed_by_settings(tmp_path, monkeypatch):
         validation.compare(tiny_scene(), [130_000.0], [0, 1], other, work_dir=tmp_path)
 
 
+def test_runs_in_parallel_give_the_same_result(tmp_path):
+    """--jobs 2: the same summaries in the same order as one run at a time (each run its own seeded simulation), the
+    same verdict; the seconds per run are the only difference."""
+
+    def without_time(result):
+        return {
+            key: {mode: [{k: v for k, v in r.items() if k != "wall_seconds"} for r in rs] for mode, rs in by.items()}
+            for key, by in result["runs"].items()
+        }
+
+    serial = validation.compare(tiny_scene(), [130_000.0], [0, 1], SETTINGS, work_dir=tmp_path / "serial")
+    parallel = validation.compare(tiny_scene(), [130_000.0], [0, 1], SETTINGS, work_dir=tmp_path / "parallel", jobs=2)
+    assert without_time(parallel) == without_time(serial) and parallel["equal"] == serial["equal"]
+    assert len(list((tmp_path / "parallel").glob("*.json"))) == 4
+    assert "2 runs at once" in validation.format_table(parallel)
+    with pytest.raises(ValueError, match="jobs = 0 is not allowed"):
+        validation.compare(tiny_scene(), [130_000.0], [0, 1], SETTINGS, work_dir=tmp_path / "none", jobs=0)
+
+
 def test_refuses_bad_settings_before_running(tmp_path):
     with pytest.raises(ValueError, match="seeds"):
         validation.compare(tiny_scene(), [130_000.0], [0], SETTINGS, work_dir=tmp_path)

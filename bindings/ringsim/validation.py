@@ -17,10 +17,10 @@ RK4 contacts, mixed-precision gravity) is held against paper mode's reference on
 compares the settings too: plain RK4 commits an onset at the end of the step its touch falls in and counts about
 ten times as many deep ones as the split, in either mode (README).
 
-Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings). With
-``--work-dir`` every run's summary is kept there as it finishes, named by a hash of its scene and settings: a second
-call with the same build reuses them, so an interrupted validation resumes, and calls over disjoint distances (one
-per core) followed by one over all of them give the whole table.
+Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings); ``--jobs N``
+runs N at once, one process each. With ``--work-dir`` every run's summary is kept there as it finishes, named by a
+hash of its scene and settings: a second call with the same build reuses them, so an interrupted validation resumes,
+and calls over disjoint distances (on other machines) followed by one over all of them give the whole table.
 """
 
 from __future__ import annotations
@@ -120,33 +120,56 @@ def compare(
     accretion_distances: Sequence[float] = (),
     work_dir: Path | None = None,
     fast_overrides: Mapping[str, Any] | None = None,
+    jobs: int = 1,
 ) -> dict[str, Any]:
     """Both modes at every distance and seed; statistics per observable, accretion counts, costs, verdict.
     work_dir: where run summaries are kept and reused (see the module's doc); None: a temporary directory.
     fast_overrides: scene keys set in the fast-mode runs only (cheaper settings, e.g. {"integrator": "rk4"}), so
-    that fast mode with them is compared with paper mode's reference settings."""
+    that fast mode with them is compared with paper mode's reference settings.
+    jobs: runs at once, each in its own process (the result is the same; the seconds per run are then those of a
+    shared machine)."""
     fast_overrides = dict(fast_overrides or {})
     if not seeds or len(seeds) < 2:
         raise ValueError(f"seeds {list(seeds)!r} are not allowed: need at least 2 for a standard error")
     if not 0 < alpha < 1:
         raise ValueError(f"alpha = {alpha!r} is not allowed: must be in (0, 1)")
+    if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
+        raise ValueError(f"jobs = {jobs!r} is not allowed: must be a whole number >= 1")
     settings.validate()
     for a_km in (*distances, *accretion_distances):
         base.with_values({"a_km": a_km}).validate()
         base.with_values({"a_km": a_km, **fast_overrides}).validate()
-    runs: dict[str, dict[str, list[dict[str, Any]]]] = {}
+    planned = [
+        (f"{a_km:g}", mode, seed, base.with_values({"a_km": a_km, "seed": seed, "stepping": mode, **extra}))
+        for a_km in (*distances, *accretion_distances)
+        for seed in seeds
+        for mode, extra in (("paper", {}), ("fast", fast_overrides))
+    ]
+    summaries: dict[tuple[str, str, int], dict[str, Any]] = {}
     with tempfile.TemporaryDirectory(prefix="ringsim-validate-") as tmp:
         kept = Path(tmp) if work_dir is None else work_dir
         kept.mkdir(parents=True, exist_ok=True)
-        for a_km in (*distances, *accretion_distances):
-            key = f"{a_km:g}"
-            runs[key] = {mode: [] for mode in MODES}
-            for seed in seeds:
-                for mode in MODES:
-                    extra = fast_overrides if mode == "fast" else {}
-                    scene = base.with_values({"a_km": a_km, "seed": seed, "stepping": mode, **extra})
-                    runs[key][mode].append(_kept_summaries(scene, settings, kept))
-                    print(f"validate: a = {key} km seed {seed} {mode} done", file=sys.stderr, flush=True)
+
+        def done(key: str, mode: str, seed: int, summary: dict[str, Any]) -> None:
+            summaries[(key, mode, seed)] = summary
+            print(f"validate: a = {key} km seed {seed} {mode} done", file=sys.stderr, flush=True)
+
+        if jobs == 1:
+            for key, mode, seed, scene in planned:
+                done(key, mode, seed, _kept_summaries(scene, settings, kept))
+        else:
+            import concurrent.futures
+            import multiprocessing
+
+            context = multiprocessing.get_context("spawn")  # a fresh interpreter: nothing inherited mid-run
+            with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+                futures = {pool.submit(_kept_summaries, scene, settings, kept): (k, m, s) for k, m, s, scene in planned}
+                for future in concurrent.futures.as_completed(futures):
+                    done(*futures[future], future.result())
+    # in the planned order, whichever run finished first
+    runs: dict[str, dict[str, list[dict[str, Any]]]] = {}
+    for key, mode, seed, _ in planned:
+        runs.setdefault(key, {m: [] for m in MODES})[mode].append(summaries[(key, mode, seed)])
     verdict = True
     table: dict[str, Any] = {}
     for key, by_mode in runs.items():
@@ -190,6 +213,7 @@ def compare(
         "alpha": alpha,
         "distances": table,
         "runs": runs,
+        "jobs": jobs,
         "equal": verdict,
     }
 
@@ -199,7 +223,8 @@ def format_table(result: dict[str, Any]) -> str:
     lines = [
         f"fast{f' ({extra})' if extra else ''} against paper mode: {len(result['seeds'])} seeds x "
         f"{result['orbits']:g} orbits "
-        f"(discard {result['discard']:g}), Welch p >= {result['alpha']:g} required; CPU: {result['cpu']}",
+        f"(discard {result['discard']:g}), Welch p >= {result['alpha']:g} required; CPU: {result['cpu']}"
+        + (f"; {result['jobs']} runs at once (s/run on a shared machine)" if result.get("jobs", 1) > 1 else ""),
         f"{'a_km':>7s} {'observable':12s} {'paper':>11s} {'fast':>11s} {'diff/se':>8s} {'p':>6s}",
     ]
     for key, row in result["distances"].items():
@@ -263,6 +288,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--json", type=Path, help="write the result here")
     parser.add_argument("--work-dir", type=Path, help="keep and reuse each run's summary here (resumable)")
+    parser.add_argument("--jobs", type=int, default=1, help="runs at once, one process each (default %(default)s)")
     args = parser.parse_args(argv)
     from .cli import overrides
 
@@ -285,6 +311,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             accretion_distances=_numbers(args.accretion_distances),
             work_dir=args.work_dir,
             fast_overrides=overrides(args.fast_set),
+            jobs=args.jobs,
         )
     except ValueError as err:
         print(f"ringsim validate-fast: {err}", file=sys.stderr)
