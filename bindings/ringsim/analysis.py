@@ -509,14 +509,13 @@ def accretion_deviation(ds: Any, reference: str, steady_a_km: float | None = Non
         hits, ref_hits = round(p[i, k] * n[i, k]), round(p[r, k] * n[r, k])
         return float(stats.fisher_exact([[hits, n[i, k] - hits], [ref_hits, n[r, k] - ref_hits]]).pvalue)
 
+    distances = [float(a) for a in ds["a_km"].values]
+    at = distances.index(float(steady_a_km)) if steady_a_km is not None and float(steady_a_km) in distances else -1
+    c = np.asarray(ds["c_total"].values, dtype=np.float64)[:, at] if at >= 0 else None
+    se = np.asarray(ds["c_total_sem"].values, dtype=np.float64)[:, at] if at >= 0 else None
+
     def steady(i: int) -> tuple[float, float, float]:
-        distances = [float(a) for a in ds["a_km"].values]
-        if steady_a_km is None or float(steady_a_km) not in distances:
-            return math.nan, math.nan, math.nan
-        k = distances.index(float(steady_a_km))
-        c = np.asarray(ds["c_total"].values, dtype=np.float64)[:, k]
-        se = np.asarray(ds["c_total_sem"].values, dtype=np.float64)[:, k]
-        if min(n[i, k], n[r, k]) < 2 or not np.isfinite([c[i], c[r], se[i], se[r]]).all():
+        if c is None or se is None or min(n[i, at], n[r, at]) < 2 or not np.isfinite([c[i], c[r], se[i], se[r]]).all():
             return math.nan, math.nan, math.nan
         if i == r:
             return 0.0, 0.0, 1.0
@@ -524,7 +523,7 @@ def accretion_deviation(ds: Any, reference: str, steady_a_km: float | None = Non
         relative_se = math.sqrt(var) / c[r]
         if var == 0.0:
             return float(c[i] / c[r] - 1.0), 0.0, math.nan
-        dof = var**2 / (se[i] ** 4 / (n[i, k] - 1) + se[r] ** 4 / (n[r, k] - 1))
+        dof = var**2 / (se[i] ** 4 / (n[i, at] - 1) + se[r] ** 4 / (n[r, at] - 1))
         p_value = float(2.0 * stats.t.sf(abs(c[i] - c[r]) / math.sqrt(var), dof))
         return float(c[i] / c[r] - 1.0), float(relative_se), p_value
 

@@ -180,10 +180,9 @@ Checkpoint checkpoint_from(const py::dict& d) {
     throw std::invalid_argument("checkpoint impact arrays have inconsistent lengths");
   for (py::ssize_t k = 0; k < sp.size(); ++k) c.impacts.push_back({ii.at(k), jj.at(k), sp.at(k)});
   c.counters = counters_from(d["counters"].cast<py::dict>());
-  // absent from checkpoints written before fast mode took paper steps in aggregates: a fast step first
-  c.paper_until = d.contains("paper_until") ? d["paper_until"].cast<std::int64_t>() : -1;
-  // absent from checkpoints written before the paper spans grew: the shortest span
-  c.paper_span = d.contains("paper_span") ? d["paper_span"].cast<std::int64_t>() : 8;
+  // absent from checkpoints of earlier versions: Checkpoint's defaults (a fast step first, the shortest paper span)
+  if (d.contains("paper_until")) c.paper_until = d["paper_until"].cast<std::int64_t>();
+  if (d.contains("paper_span")) c.paper_span = d["paper_span"].cast<std::int64_t>();
   return c;
 }
 
