@@ -131,7 +131,7 @@ experiments:
     description: RK4 steps per impact duration pi/omega0 (the contact time step)
     dim: steps_per_impact
     parameter: steps_per_impact
-    values: [25, 50, 100]
+    values: [10, 25, 50, 100]
     a_km: {start: 130000, stop: 150000, step: 2000}
   stepping:
     description: fast mode (free particles in one exact step per gravity interval) against paper mode

@@ -110,7 +110,7 @@ def test_errors_are_finite_and_zero_only_where_that_is_the_definition(study: tup
 def test_table_is_printed_with_the_cpu(study: tuple[dict[str, Any], str]) -> None:
     results, out = study
     assert results["cpu"] in out
-    for head in ("s/orbit", "ratio", "pairs/orbit", "eps_n err", "|dE/E|/orb", "spin err", "c_tot dev"):
+    for head in ("s/orbit", "ratio", "pairs/orbit", "eps_n err", "eps_n chg", "|dE/E|/orb", "spin err", "c_tot dev"):
         assert head in out
     for knob in bench.KNOBS:
         assert knob.label in out
@@ -153,6 +153,22 @@ def test_eps_error_falls_as_the_springs_stiffen(study: tuple[dict[str, Any], str
     errors = [r["errors"]["eps_n"] for r in rows_of(results, "omega0_over_omega")]
     assert all(a > b for a, b in zip(errors, errors[1:], strict=False)), errors
     assert errors[0] > 10.0 * errors[-1], errors
+
+
+def test_eps_change_is_the_contact_integrations_own_error(study: tuple[dict[str, Any], str]) -> None:
+    """Against the most accurate value's ε_n over the same impacts, the Hill-frame effect cancels and the integration
+    error shows. From 25 steps per impact on it falls at least as the square of the step (at least 4 times per
+    doubling; 3 allows for where the touch falls in a step: measured 4.3 and 5.2); at 10 steps, the fewest a scene
+    takes, it stays below half the soft-sphere model's own departure from the law at the default (measured 3.5e-4
+    against 1.2e-3). The catch-up gives the split's ε_n (measured 2e-9 apart), plain RK4 does not (8.8e-5)."""
+    results, _ = study
+    change = {r["value"]: r["errors"]["eps_n_change"] for r in rows_of(results, "steps_per_impact")}
+    assert change[200.0] == 0.0
+    assert change[25.0] > 3.0 * change[50.0] > 9.0 * change[100.0] > 0.0, change
+    (default,) = [r for r in rows_of(results, "steps_per_impact") if r["default"]]
+    assert change[10.0] < 0.5 * default["errors"]["eps_n"], (change, default["errors"])
+    split, onset, plain = (r["errors"]["eps_n_change"] for r in rows_of(results, "integrator"))
+    assert split == 0.0 and onset < 0.01 * plain, (onset, plain)
 
 
 def test_eps_error_of_the_hill_frame_is_physics_not_rk4() -> None:

@@ -370,9 +370,9 @@ PAPER_TWINS: dict[tuple[str, str], tuple[str, str]] = {
 # standard 31 distances x 20 seeds; omega0 5 new values x 23 x 20; gravity_dt 1 x 23 x 20; particles 3 x 23 x 20;
 # restitution 2 x 31 x 20; friction 4 x 31 x 20; sizes: power law 36 x 20 + identical at the 5 distances inside the
 # standard grid's start (115 000-119 000) x 20; optical_depth 4 x 31 x 20 + tau = 0.25 at 151 000-155 000 x 20;
-# density 2 x 39 x 20 (rho = 450); aggregates 9 x 3; gravity_method 4; snapshots 0; the knobs' 7 values other than
-# the standard's (25 and 100 steps per impact, paper stepping, rk4_split, rk4, constant gravity, mixed) x 11 x 20
-PAPER_RUNS = 620 + 2300 + 460 + 1380 + 1240 + 2480 + (720 + 100) + (2480 + 100) + 1560 + 27 + 4 + 0 + 1540
+# density 2 x 39 x 20 (rho = 450); aggregates 9 x 3; gravity_method 4; snapshots 0; the knobs' 8 values other than
+# the standard's (10, 25 and 100 steps per impact, paper stepping, rk4_split, rk4, constant gravity, mixed) x 11 x 20
+PAPER_RUNS = 620 + 2300 + 460 + 1380 + 1240 + 2480 + (720 + 100) + (2480 + 100) + 1560 + 27 + 4 + 0 + 1760
 
 
 def test_paper_twins_are_what_the_config_says() -> None:
@@ -391,7 +391,7 @@ def test_paper_twins_are_what_the_config_says() -> None:
     assert (standard.n_particles, standard.gravity.r_grav, standard.gravity.dt_orbits) == (500, 30.0, 0.001)
     assert (standard.impacts.omega0_over_omega, standard.impacts.restitution) == (400, "bridges")
     assert (standard.tau, standard.friction.enabled, standard.sizes.law) == (0.25, False, "identical")
-    assert count_distinct(paper, PAPER_TWINS) == PAPER_RUNS == 15011
+    assert count_distinct(paper, PAPER_TWINS) == PAPER_RUNS == 15231
 
 
 def test_paper_distinct_runs_equal_an_independent_count() -> None:

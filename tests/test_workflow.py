@@ -362,6 +362,7 @@ def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
     assert 'id="accuracy"' in page and "Accuracy versus cost" in page
     section = page[page.index('<section id="accuracy">') : page.index('<section id="provenance">')]
     assert section.count("<table") == 2 and "rk4_split" in section and "core-hours" in section
+    assert "<th>ε<sub>n</sub> error</th><th>ε<sub>n</sub> change</th>" in section
     accretion = section[section.index('id="accuracy_accretion"') :]
     knobs = ("omega0", "steps_per_impact", "gravity_dt", "particles", "gravity_expansion", "stepping")
     knobs += ("gravity_precision", "integrator")

@@ -131,6 +131,11 @@ MEASURES: dict[str, str] = {
         "(along x, y and z at each impact speed) in the Hill frame, gravity off; against the exact target, so no "
         "setting is 0 by construction. The tidal and Coriolis terms act during a contact, an O(Ω/ω0) effect"
     ),
+    "eps_n_change": (
+        "ε_n change: the largest |realised ε_n − realised ε_n of the knob's most accurate value| over the same "
+        "two-body impacts: the contact integration's own error, where the Hill-frame effect the two share cancels "
+        "(ω0/Ω changes that effect, so its rows keep it); 0 at the most accurate value by construction"
+    ),
     "energy": (
         "|ΔE/E| per orbit: the largest |E(t) − E(0)| of the energy integral (A.1) of a contact-free gravitating "
         "cluster (a 5 m body and three 0.5 m moons on retrograde epicycles, no impact, no boundary crossing, "
@@ -149,14 +154,17 @@ MEASURES: dict[str, str] = {
         "the most accurate value by construction"
     ),
 }
-RELATIVE_TO_REFERENCE = ("aggregate_spin", "c_total")  # the measures defined against the most accurate value
+# The measures defined against the most accurate value.
+RELATIVE_TO_REFERENCE = ("eps_n_change", "aggregate_spin", "c_total")
 
+_IMPACTS_WITHOUT_GRAVITY = (
+    "gravity is off in the two-body impacts (they measure the contact integration), so the gravity knobs do not act "
+    "on them"
+)
 # Why a measure is not taken for a knob, by measure.
 SKIPPED: dict[str, str] = {
-    "eps_n": (
-        "gravity is off in the two-body impacts (they measure the contact integration), so the gravity knobs do not "
-        "act on them"
-    ),
+    "eps_n": _IMPACTS_WITHOUT_GRAVITY,
+    "eps_n_change": _IMPACTS_WITHOUT_GRAVITY,
     "energy": (
         "the contact-free cluster has no contact for ω0/Ω, the steps per impact or the contact integrator to act on "
         "(the first two only set the RK4 step, which divides ΔT either way); the contacts' accuracy is the ε_n error"
@@ -205,15 +213,15 @@ KNOBS: tuple[Knob, ...] = (
         "impacts.omega0_over_omega",
         (100.0, 200.0, 400.0, 800.0, 1600.0, 3200.0),
         3200.0,  # the stiffest springs: closest to the hard spheres the soft contacts stand for
-        ("eps_n", "c_total"),
+        ("eps_n", "eps_n_change", "c_total"),
     ),
     Knob(
         "steps_per_impact",
         "RK4 steps per impact",
         "steps_per_impact",
-        (25.0, 50.0, 100.0, 200.0),
+        (10.0, 25.0, 50.0, 100.0, 200.0),  # 10: the fewest a scene accepts
         200.0,
-        ("eps_n", "c_total"),
+        ("eps_n", "eps_n_change", "c_total"),
     ),
     Knob(
         "dt_orbits",
@@ -237,7 +245,7 @@ KNOBS: tuple[Knob, ...] = (
         "stepping",
         ("paper", "fast"),
         "paper",  # the reference every speed-up is validated against (DESIGN.md section 4)
-        ("eps_n", "energy", "aggregate_spin", "c_total"),
+        ("eps_n", "eps_n_change", "energy", "aggregate_spin", "c_total"),
     ),
     Knob(
         "precision",
@@ -253,7 +261,7 @@ KNOBS: tuple[Knob, ...] = (
         "integrator",
         ("rk4_split", "rk4_onset", "rk4"),
         "rk4_split",  # RK4 split at damped onsets: every contact starts on a step boundary, resolved by all stages
-        ("eps_n", "c_total"),
+        ("eps_n", "eps_n_change", "c_total"),
     ),
 )
 KNOB_NAMES = tuple(k.name for k in KNOBS)
@@ -265,6 +273,7 @@ COLUMNS = (
     "ratio",
     "pair_evaluations_per_orbit",
     "errors.eps_n",
+    "errors.eps_n_change",
     "errors.energy",
     "errors.aggregate_spin",
     "errors.c_total",
@@ -410,6 +419,8 @@ def _timed_run(scene: Scene, orbits: float, samples: int, sample_c: bool) -> dic
 
 def _measure(variant: _Variant, measure: str, settings: AccuracySettings) -> Any:
     """The raw result of one error measure of one setting (cached on the variant)."""
+    if measure == "eps_n_change":
+        return _measure(variant, "eps_n", settings)  # the same impacts, compared with the reference's
     if measure not in variant.measures:
         if measure == "eps_n":
             variant.measures[measure] = accuracy.restitution_errors(variant.scene, settings.speeds)
@@ -428,6 +439,8 @@ def _measure(variant: _Variant, measure: str, settings: AccuracySettings) -> Any
 def _error(measure: str, raw: Any, reference: Any) -> float:
     if measure == "eps_n":
         return float(raw["max_error"])
+    if measure == "eps_n_change":
+        return max(abs(a["eps"] - b["eps"]) for a, b in zip(raw["impacts"], reference["impacts"], strict=True))
     if measure == "energy":
         return float(raw["error"])
     if measure == "aggregate_spin":
@@ -441,6 +454,8 @@ def _measured(measure: str, raw: Any) -> dict[str, Any]:
     """What a measure saw, for the JSON beside its error."""
     if measure == "eps_n":
         return {"eps_n_impacts": raw["impacts"]}
+    if measure == "eps_n_change":
+        return {}  # the impacts are eps_n's
     if measure == "energy":
         return {"energy_final_relative": raw["final"], "energy_scale_J": raw["scale"]}
     if measure == "aggregate_spin":
@@ -643,7 +658,7 @@ def format_accuracy_table(results: Mapping[str, Any]) -> str:
         f"accuracy against cost ({results['size']} size), the standard scene at a = {results['a_km']:g} km in paper "
         f"mode: median of {s['repeats']} interleaved runs of {s['orbits']:g} orbits; CPU: {results['cpu']}",
         f"{'knob':22s} {'value':>22s} {'':2s} {'s/orbit':>8s} {'ratio':>6s} {'pairs/orbit':>11s} {'eps_n err':>9s} "
-        f"{'|dE/E|/orb':>10s} {'spin err':>9s} {'c_tot dev':>9s}",
+        f"{'eps_n chg':>9s} {'|dE/E|/orb':>10s} {'spin err':>9s} {'c_tot dev':>9s}",
     ]
     for row in results["rows"]:
         mark = ("*" if row["default"] else " ") + ("~" if row["most_accurate"] else " ")
@@ -654,15 +669,16 @@ def format_accuracy_table(results: Mapping[str, Any]) -> str:
         e = row["errors"]
         line = (
             f"{head} {row['s_per_orbit']:8.3f} {row['ratio']:6.2f} {row['pair_evaluations_per_orbit']:11.3e} "
-            f"{_num(e['eps_n']):>9s} {_num(e['energy']):>10s} {_num(e['aggregate_spin']):>9s} {_num(e['c_total']):>9s}"
+            f"{_num(e['eps_n']):>9s} {_num(e['eps_n_change']):>9s} {_num(e['energy']):>10s} "
+            f"{_num(e['aggregate_spin']):>9s} {_num(e['c_total']):>9s}"
         )
         if row.get("same_trajectory_as_default"):
             line += "  (= default's trajectory)"
         lines.append(line)
-    lines.append("* default, ~ most accurate (the reference of the spin and c_total errors); – not measured:")
+    lines.append("* default, ~ most accurate (the reference of the relative errors); – not measured:")
     for item in results["not_measured"]:
         lines.append(f"  {item['what']} for {', '.join(item['knobs'])}: {item['why']}")
-    for name in ("eps_n", "energy", "aggregate_spin", "c_total"):
+    for name in MEASURES:
         lines.append(f"  {name}: {results['measures'][name]}")
     est = results.get("survey_estimate")
     if est:

@@ -3,9 +3,10 @@
 Each scene is first brought to the state it is timed in by fast mode (the standard layer at 130 000 km after its
 hot start has cooled, the layer at 145 000 km once aggregates have formed: after 12 orbits, or as many more up to
 40 as it takes for an orbit to find half the particle-steps busy), then paper mode, fast mode, fast mode
-with mixed-precision gravity, and both modes with steps split at damped onsets (integrator "rk4_split", the most
-accurate, which the default "rk4_onset" repeats at the cost of whole steps) advance copies of that state,
-interleaved over the repeats so that a shared machine slows all alike; the table gives medians and ratios to paper
+with mixed-precision gravity, both modes with steps split at damped onsets (integrator "rk4_split", the most
+accurate, which the default "rk4_onset" repeats at the cost of whole steps) and both modes at 10 RK4 steps per
+impact instead of the paper's 50 advance copies of that state, interleaved over the repeats so that a shared
+machine slows all alike; the table gives medians and ratios to paper
 mode from the same repeats. Seconds per 50-orbit run are the measured seconds per orbit times 50. Peak memory is
 that of a separate ``ringsim run`` process (its sampling and output included).
 
@@ -40,6 +41,10 @@ MODES: dict[str, dict[str, Any]] = {
     # the most accurate contact integrator, the default before rk4_onset: steps split at damped onsets
     "paper, split onsets": {"stepping": "paper", "integrator": "rk4_split"},
     "fast, split onsets": {"stepping": "fast", "integrator": "rk4_split"},
+    # the cheaper contact integration: the fewest RK4 steps per impact a scene takes, 10 (the paper's 50), whose
+    # ε_n the accuracy study compares (steps_per_impact) and validate-fast's --fast-set tests statistically
+    "paper, 10 steps per impact": {"stepping": "paper", "steps_per_impact": 10.0},
+    "fast, 10 steps per impact": {"stepping": "fast", "steps_per_impact": 10.0},
 }
 
 

@@ -1,8 +1,8 @@
 """Draws the accuracy-versus-cost figure from `ringsim bench --study accuracy --json`
 (results/bench/accuracy_cost.json): error against wall time per orbit of the standard scene, one panel per error
 measure and one curve per numerical knob through its values, the default value marked. Log axes; a setting whose
-error is 0 by construction (the most accurate value, the reference of its knob's spin and c_total errors) sits on
-the panel's bottom edge.
+error is 0 by construction (the most accurate value, the reference of its knob's ε_n change, spin and c_total
+errors) sits on the panel's bottom edge.
 
 Outside Snakemake:
     python workflow/scripts/accuracy_figure.py --json results/bench/accuracy_cost.json \\
@@ -28,6 +28,7 @@ from _script import logged, plan_from_config  # noqa: E402
 
 PANELS = (
     ("eps_n", r"$\epsilon_n$ error $|\epsilon_n - \epsilon_n^{target}|$"),
+    ("eps_n_change", r"$\epsilon_n$ change $|\epsilon_n - \epsilon_n^{most\ accurate}|$"),
     ("energy", r"energy-integral drift $|\Delta E/E|$ per orbit"),
     ("aggregate_spin", r"aggregate spin error $|\Delta\omega_z/\Omega|$"),
     ("c_total", r"$c_{total}$ deviation (relative)"),
@@ -53,8 +54,10 @@ def draw(results: dict[str, Any], output: str, survey: dict[str, Any]) -> None:
     knobs = results["knobs"]
     rows = [r for r in results["rows"] if _finite_positive(r.get("s_per_orbit"))]
     style = {k["knob"]: (COLOURS[i % len(COLOURS)], MARKERS[i % len(MARKERS)]) for i, k in enumerate(knobs)}
-    fig, axes = new_figure(2, 2, 10.5, 8.4)
-    for ax, (measure, ylabel) in zip(axes.flat, PANELS, strict=True):
+    fig, axes = new_figure(2, 3, 15.0, 8.4)
+    for ax in axes.flat[len(PANELS) :]:
+        ax.set_visible(False)
+    for ax, (measure, ylabel) in zip(axes.flat, PANELS, strict=False):
         ax.set_xscale("log")
         ax.set_yscale("log")
         on_edge = blended_transform_factory(ax.transData, ax.transAxes)

@@ -334,6 +334,7 @@ def bench_section(bench_path: Path, label: str) -> str:
 
 ACCURACY_ERRORS = (
     ("eps_n", "ε<sub>n</sub> error"),
+    ("eps_n_change", "ε<sub>n</sub> change"),
     ("energy", "|ΔE/E| per orbit"),
     ("aggregate_spin", "Aggregate spin error"),
     ("c_total", "c<sub>total</sub> deviation"),
@@ -422,8 +423,8 @@ def accuracy_section(
             value += " <small>(= default's trajectory)</small>"
         if "not_measured" in row:
             rows.append(
-                f'<tr><td class="label">{name}</td><td>{value}</td><td colspan="7" class="na">not measured: '
-                f"{esc(row['not_measured'])}</td></tr>"
+                f'<tr><td class="label">{name}</td><td>{value}</td><td colspan="{3 + len(ACCURACY_ERRORS)}" '
+                f'class="na">not measured: {esc(row["not_measured"])}</td></tr>'
             )
             continue
         errors = row.get("errors", {})
