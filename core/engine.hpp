@@ -242,7 +242,7 @@ class Engine final : public Simulation {
   // a fast step and two list rebuilds for the skins (fast mode took 1.04 of paper mode's time there with spans of
   // 8, 1.01 with the doubling, the standard layer's aggregated state at 145 000 km), while fast mode is back at
   // most a span after the aggregate breaks up.
-  static constexpr std::int64_t paper_intervals_min = 8, paper_intervals_max = 128;
+  static constexpr std::int64_t paper_intervals_min = Checkpoint::shortest_paper_span, paper_intervals_max = 128;
 
   // The list's skin (m); a change takes effect at the next rebuild, which it makes the next step's.
   void use_skin(double skin) {

@@ -24,7 +24,8 @@ struct Checkpoint {
   Vec3Array gravity_acc, gravity_jerk;
   std::vector<ImpactEvent> impacts;   // onsets not yet drained
   std::int64_t paper_until = -1;      // fast mode: steps before this one are paper mode's (an aggregate holds most)
-  std::int64_t paper_span = 8;        // fast mode: gravity intervals of the next such span
+  static constexpr std::int64_t shortest_paper_span = 8;  // gravity intervals
+  std::int64_t paper_span = shortest_paper_span;          // fast mode: gravity intervals of the next such span
   Counters counters;
 };
 

@@ -399,7 +399,7 @@ def test_accretion_outcome_names_the_knobs_a_configuration_leaves_out(smoke_resu
     assert section.count("<tr>") == 1 + 2 + 2 and section.index("ω<sub>0</sub>/Ω") < section.index("stepping scheme")
     assert (
         "Not here: RK4 steps per impact, ΔT [orbits], N, gravity expansion, gravity precision, contact integrator"
-        in (section)
+        in section
     )
     assert "paper <small>(most accurate)</small>" in section and "fast <small>(default)</small>" in section
     assert report.accretion_outcome_section([str(analysis / "standard.nc")], config, "smoke survey", True) == ""

@@ -519,13 +519,13 @@ def accretion_deviation(ds: Any, reference: str, steady_a_km: float | None = Non
             return math.nan, math.nan, math.nan
         if i == r:
             return 0.0, 0.0, 1.0
-        var = se[i] ** 2 + se[r] ** 2
-        relative_se = math.sqrt(var) / c[r]
-        if var == 0.0:
+        relative_se = math.hypot(se[i], se[r]) / c[r]
+        if relative_se == 0.0:
             return float(c[i] / c[r] - 1.0), 0.0, math.nan
-        dof = var**2 / (se[i] ** 4 / (n[i, at] - 1) + se[r] ** 4 / (n[r, at] - 1))
-        p_value = float(2.0 * stats.t.sf(abs(c[i] - c[r]) / math.sqrt(var), dof))
-        return float(c[i] / c[r] - 1.0), float(relative_se), p_value
+        welch = stats.ttest_ind_from_stats(  # the seeds' standard deviations from the standard errors of their means
+            c[i], se[i] * math.sqrt(n[i, at]), n[i, at], c[r], se[r] * math.sqrt(n[r, at]), n[r, at], equal_var=False
+        )
+        return float(c[i] / c[r] - 1.0), float(relative_se), float(welch.pvalue)
 
     rows = []
     for i, label in enumerate(labels):

@@ -518,6 +518,9 @@ def _same_value(label: str, value: Any) -> bool:
     return _is_number(label) and float(label) == float(value)
 
 
+ACCRETION_HEADING = "Accretion outcome and steady state against each knob"
+
+
 def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, label: str, reduced: bool) -> str:
     """The accretion outcome's and the steady state's c_total deviation from each knob's most accurate value, from
     the survey's own runs of the experiments that vary one numerical knob alone (ringsim.analysis.accretion_deviation,
@@ -596,7 +599,7 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
     )
     return (
         '<section class="item" id="accuracy_accretion">\n'
-        "<h3>Accretion outcome and steady state against each knob</h3>\n"
+        f"<h3>{ACCRETION_HEADING}</h3>\n"
         f'<div class="scroll"><table class="ringsim-table accuracy"><caption>{table_caption}</caption><thead><tr>'
         "<th>Knob</th><th>Value</th><th>Wall time [s per run]</th><th>Ratio</th><th>Runs</th>"
         "<th>Outcome deviation</th><th>Smallest Fisher p</th><th>Accretion begins [km]</th><th>Shift [km]</th>"
@@ -820,7 +823,7 @@ def write_report(
             entries = [("accuracy_cost", heading)]
             accretion = accretion_outcome_section(analyses, config_json, label, bool(reduced_text))
             if accretion:
-                entries.append(("accuracy_accretion", "Accretion outcome and steady state against each knob"))
+                entries.append(("accuracy_accretion", ACCRETION_HEADING))
             body.append(f'<section id="accuracy">\n<h2>Accuracy versus cost</h2>\n{html_text}\n{accretion}\n</section>')
             contents.append(("accuracy", "Accuracy versus cost", entries))
         body.append(
