@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "units.hpp"
 
@@ -120,6 +121,10 @@ std::int64_t direct_gravity(const ParticleState& st, const ShearingBox& box, dou
                             bool mixed, GravityScratch& g, Vec3Array& acc, Vec3Array& jerk) {
   const char* isa = nullptr;
   const PairSums pair_sums = pair_sums_for_this_cpu(&isa);
+  // A value finite in double but beyond single precision's range would be inf in the single copy and turn every
+  // partner's field into NaN, hiding which particle blew up: such a state takes the double loop.
+  constexpr double single_max = std::numeric_limits<float>::max();
+  mixed = mixed && (st.pos.array().abs() <= single_max).all() && (st.vel.array().abs() <= single_max).all();
   arrange(st, box, r_grav, g);
   if (mixed)
     load(g.single, st, g.order);

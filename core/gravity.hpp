@@ -46,6 +46,9 @@ struct GravitySoa {
   // sphere), and the x image's term of the relative ẏ (runs whose image is found per pair).
   Column<Real> pair_dx, pair_dy, pair_dz, pair_w, pair_q, pair_n;
 
+  // Rows past n in every column, zero (finite), that a run padded to whole vectors reads and adds ±0 to.
+  static constexpr std::size_t tail_rows = 16;
+
   GravitySoa() = default;
   GravitySoa(const GravitySoa& other) { resize(other.x.size()); }
   GravitySoa& operator=(const GravitySoa& other) {
@@ -63,8 +66,9 @@ struct GravitySoa {
       return;
     }
     constexpr std::size_t page = 4096 / sizeof(Real), line = 64 / sizeof(Real);  // values per page, per line
-    const std::size_t room = (n + page - 1) / page * page + page;  // n rounded up to pages, and one for the offset
-    storage_.resize(std::size(layout) * room + page);
+    // n rounded up to pages, and one for the offset (≤ 55 lines, which leaves ≥ 72 rows past n for the tail)
+    const std::size_t room = (n + page - 1) / page * page + page;
+    storage_.assign(std::size(layout) * room + page, Real(0));
     const auto misalign = reinterpret_cast<std::uintptr_t>(storage_.data()) / sizeof(Real) % page;
     Real* pages = storage_.data() + (page - misalign) % page;  // the first page boundary in the buffer
     for (std::size_t k = 0; k < std::size(layout); ++k)

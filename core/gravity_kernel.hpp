@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 
 #include "box.hpp"
 #include "gravity.hpp"
@@ -30,6 +31,19 @@ namespace {
 constexpr std::size_t merge_gap = 16;
 // Consecutive rows of a strip that share one set of runs (the windows are found once per block).
 constexpr std::size_t block_rows = 8;
+
+// Real lanes of one vector in the instruction set this unit is compiled for.
+template <class Real>
+constexpr std::size_t vector_lanes() {
+#if defined(__AVX512F__)
+  return 64 / sizeof(Real);
+#elif defined(__AVX__)
+  return 32 / sizeof(Real);
+#else
+  return 16 / sizeof(Real);
+#endif
+}
+static_assert(vector_lanes<float>() <= GravitySoa<float>::tail_rows, "a padded run stays within the columns");
 
 // Which x image a run's rows are seen through: found per pair (any), or known for the whole run, which spares
 // the loop its comparisons in x: none, or j's image at x_j − L (left).
@@ -114,10 +128,15 @@ void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& ro
   Real* pw = g.pair_w.data();
   Real* pq = g.pair_q.data();
   Real* pn = g.pair_n.data();
+  // Mixed precision: the run padded to whole vectors, the extra lanes' weights zero (they add ±0 to every sum),
+  // so that no pair goes through the scalar remainder loop (AVX2: up to 7 of a run's pairs, 15 % of the float
+  // loop's time). Double keeps its remainder loop, and so its results bit for bit.
+  const std::size_t lanes = std::is_same_v<Real, float> ? vector_lanes<Real>() : 1;
+  const std::size_t stop = begin + (end - begin + lanes - 1) / lanes * lanes;
   {
     const Real xi = row.xi, yi = row.yi, zi = row.zi, ri = row.ri;
 #pragma omp simd
-    for (std::size_t j = begin; j < end; ++j) {
+    for (std::size_t j = begin; j < stop; ++j) {
       Real dx = xi - x[j], dy = yi - y[j];
       const Real dz = zi - z[j];
       if constexpr (Image == XImage::any) {
@@ -142,11 +161,12 @@ void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& ro
       // eq. (A.5)'s 1/r², zero inside the sphere, where the force is linear in R
       if constexpr (WithJerk) pq[j] = r2 < reach * reach ? Real(0) : inv * inv;
     }
+    std::fill(pw + end, pw + stop, Real(0));
   }
   const Real vxi = row.vxi, vyi = row.vyi, vzi = row.vzi, mi = row.mi;
   Real sax = row.ax, say = row.ay, saz = row.az, sjx = row.jx, sjy = row.jy, sjz = row.jz;
 #pragma omp simd reduction(+ : sax, say, saz, sjx, sjy, sjz)
-  for (std::size_t j = begin; j < end; ++j) {
+  for (std::size_t j = begin; j < stop; ++j) {
     const Real dx = pdx[j], dy = pdy[j], dz = pdz[j], w = pw[j];
     // a_i = −G m_j R_ij/r³, a_j = +G m_i R_ij/r³ (R_ij = R_i − R_j)
     const Real wi = -w * m[j], wj = w * mi;

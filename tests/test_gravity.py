@@ -10,6 +10,7 @@ not interact; inside the contact distance R = r_i + r_j the force is linear, G m
 from __future__ import annotations
 
 import functools
+from typing import Any
 
 import numpy as np
 import pytest
@@ -99,20 +100,20 @@ def scene_for(case: str, **gravity_overrides) -> Scene:
     d = probe.derived
     lo, hi = d["D_clump"], min(0.5 * d["L"], d["L"] - d["D_clump"])
     assert lo < hi
-    gravity = dict(r_grav=0.5 * (lo + hi))
+    gravity: dict[str, Any] = dict(r_grav=0.5 * (lo + hi))
     gravity.update(gravity_overrides)
     return Scene(n_particles=N_RANDOM, seed=3, gravity=Gravity(**gravity), **kw)
 
 
 @functools.cache
-def random_state(case: str, side_over_r_grav: float | None = None):
+def random_state(case: str, side_over_r_grav: float | None = None, precision: str = "double"):
     """(sim, pos, vel): a simulation advanced to a time with |s(t)| ~ 0.35 L, its state then replaced by a
     random one: uniform in x, y over the box (so that many pairs interact through the shifted x images),
     Gaussian in z, velocities random about the shear flow, and particles 0 and 1 overlapping. R_grav: the
     middle of eq. (11)'s window, or L / side_over_r_grav."""
-    scene = scene_for(case)
+    scene = scene_for(case, precision=precision)
     if side_over_r_grav is not None:
-        scene = scene_for(case, r_grav=scene.derived["L"] / side_over_r_grav)
+        scene = scene_for(case, r_grav=scene.derived["L"] / side_over_r_grav, precision=precision)
     sim = Simulation(scene)
     sim.advance(STEPS_BEFORE)
     d = sim.derived
@@ -174,22 +175,32 @@ def test_force_and_jerk_match_numpy_reference(case):
     np.testing.assert_allclose(probe, acc, rtol=0, atol=1e-14 * np.abs(acc).max())
 
 
+# Relative error allowed against the double-precision reference. Double: as in
+# test_force_and_jerk_match_numpy_reference. Mixed (pair terms in single precision, positions relative to the box
+# centre): measured 3.6e-6 (force) and 9e-6 (jerk) on these states; the bound is the issue's 1e-4, ten times below
+# what one pair missed or counted twice gives.
+PAIR_ORDER_TOLERANCE = {"double": 1e-12, "mixed": 1e-4}
+
+
+@pytest.mark.parametrize("precision", sorted(PAIR_ORDER_TOLERANCE))
 @pytest.mark.parametrize("side_over_r_grav", [2.05, 2.9, 3.1, 4.0, 4.95])
-def test_both_pair_orders_match_numpy_reference(side_over_r_grav):
+def test_both_pair_orders_match_numpy_reference(side_over_r_grav, precision):
     """The pair loop's two orders (core/gravity.hpp: one strip by x where L < 3 R_grav, narrow strips by y
     elsewhere, whose runs follow R_grav's circle through the sheared x images) give the direct summation's
-    force and jerk, from R_grav = L / 2.05 to the bottom of eq. (11)'s window (power-law sizes, N = 300)."""
-    sim, pos, vel = random_state("power_law", side_over_r_grav)
+    force and jerk, from R_grav = L / 2.05 to the bottom of eq. (11)'s window (power-law sizes, N = 300), in double
+    precision and in mixed, whose runs are padded to whole vectors (core/gravity_kernel.hpp)."""
+    sim, pos, vel = random_state("power_law", side_over_r_grav, precision)
     d = sim.derived
     L, omega, t, r_grav = d["L"], d["Omega"], sim.time, sim.scene.gravity.r_grav
     assert abs(shear_offset(t, omega, L)) > 0.25 * L
     acc, jerk = sim.gravity_field()
     ref_acc, ref_jerk, info = reference_gravity(pos, vel, sim.radii, sim.masses, L, omega, t, r_grav)
     assert info["crossing"].sum() > 200  # pairs through an x image
-    # rounding as in test_force_and_jerk_match_numpy_reference; the weakest single pair term here (two 0.5 m
-    # particles at R_grav) is ~1e-3 of the rms force, so one pair missed or counted twice fails by far
-    assert rel_error(acc, ref_acc) <= 1e-12
-    assert rel_error(jerk, ref_jerk) <= 1e-12
+    # the weakest single pair term here (two 0.5 m particles at R_grav) is ~1e-3 of the rms force, so one pair
+    # missed or counted twice fails by far in either precision
+    tolerance = PAIR_ORDER_TOLERANCE[precision]
+    assert rel_error(acc, ref_acc) <= tolerance
+    assert rel_error(jerk, ref_jerk) <= tolerance
 
 
 @pytest.mark.parametrize("side_over_r_grav", [2.5, 3.5])

@@ -558,16 +558,17 @@ def test_box_smaller_than_8_r_max_is_refused(tau: float, accepted: bool) -> None
 FIVE_POSITIONS = np.array([[0.0, -16.0 + 8.0 * k, 0.0] for k in range(5)])
 
 
-@pytest.mark.parametrize("gravity", [False, True], ids=["no gravity", "gravity"])
+@pytest.mark.parametrize("gravity", [False, "double", "mixed"], ids=["no gravity", "gravity", "mixed gravity"])
 @pytest.mark.parametrize("culprit", [0, 3, 4])
-def test_overflow_in_a_run_stops_naming_the_particle_and_the_time(culprit: int, gravity: bool) -> None:
+def test_overflow_in_a_run_stops_naming_the_particle_and_the_time(culprit: int, gravity: bool | str) -> None:
     """A velocity of 1e308 m/s is finite and accepted, but RK4 sums six stage velocities and overflows to inf in
     the first step. A naive run would go on for the whole 0.1 orbit (4000 steps) with NaN; the run stops with
     RuntimeError naming the particle that blew up and the time in orbits, within the finite-check interval
     (256 steps, 0.0064 orbit), and the simulation stands at that step. With gravity the NaN reaches every
     particle at the next refresh (40 steps): the message must still name the particle that blew up, not merely
-    the first of the contaminated ones."""
-    scene = Scene(n_particles=5, tau=0.01, gravity=Gravity(enabled=gravity, r_grav=10.0), stepping="paper")
+    the first of the contaminated ones, also where the single-precision copy of mixed precision cannot hold 1e308."""
+    gravity_on = Gravity(r_grav=10.0, precision=gravity) if gravity else Gravity(enabled=False, r_grav=10.0)
+    scene = Scene(n_particles=5, tau=0.01, gravity=gravity_on, stepping="paper")
     v = np.zeros((5, 3))
     v[culprit, 0] = 1e308
     sim = Simulation(scene, positions=FIVE_POSITIONS, velocities=v, radii=np.ones(5))
