@@ -131,7 +131,7 @@ void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& ro
   // Mixed precision: the run padded to whole vectors, the extra lanes' weights zero (they add ±0 to every sum),
   // so that no pair goes through the scalar remainder loop (AVX2: up to 7 of a run's pairs, 15 % of the float
   // loop's time). Double keeps its remainder loop, and so its results bit for bit.
-  const std::size_t lanes = std::is_same_v<Real, float> ? vector_lanes<Real>() : 1;
+  constexpr std::size_t lanes = std::is_same_v<Real, float> ? vector_lanes<Real>() : 1;
   const std::size_t stop = begin + (end - begin + lanes - 1) / lanes * lanes;
   {
     const Real xi = row.xi, yi = row.yi, zi = row.zi, ri = row.ri;

@@ -5,7 +5,7 @@ hot start has cooled, the layer at 145 000 km once aggregates have formed: after
 40 as it takes for an orbit to find half the particle-steps busy), then paper mode, fast mode, fast mode
 with mixed-precision gravity, both modes with steps split at damped onsets (integrator "rk4_split", the most
 accurate, which the default "rk4_onset" repeats at the cost of whole steps) and both modes at 10 RK4 steps per
-impact instead of the paper's 50 advance copies of that state, interleaved over the repeats so that a shared
+impact (the paper's: 50) advance copies of that state, interleaved over the repeats so that a shared
 machine slows all alike; the table gives medians and ratios to paper
 mode from the same repeats. Seconds per 50-orbit run are the measured seconds per orbit times 50. Peak memory is
 that of a separate ``ringsim run`` process (its sampling and output included).

@@ -139,11 +139,12 @@ def compare(
     for a_km in (*distances, *accretion_distances):
         base.with_values({"a_km": a_km}).validate()
         base.with_values({"a_km": a_km, **fast_overrides}).validate()
+    extra: dict[str, Mapping[str, Any]] = {"paper": {}, "fast": fast_overrides}
     planned = [
-        (f"{a_km:g}", mode, seed, base.with_values({"a_km": a_km, "seed": seed, "stepping": mode, **extra}))
+        (f"{a_km:g}", mode, seed, base.with_values({"a_km": a_km, "seed": seed, "stepping": mode, **extra[mode]}))
         for a_km in (*distances, *accretion_distances)
         for seed in seeds
-        for mode, extra in (("paper", {}), ("fast", fast_overrides))
+        for mode in MODES
     ]
     summaries: dict[tuple[str, str, int], dict[str, Any]] = {}
     with tempfile.TemporaryDirectory(prefix="ringsim-validate-") as tmp:
