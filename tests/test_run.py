@@ -69,6 +69,14 @@ def test_file_is_self_describing(small_run: Path) -> None:
     assert Scene.from_dict(__import__("json").loads(ds.attrs["scene_json"])) == SMALL
 
 
+@pytest.mark.parametrize("stepping", ["paper", "fast"])
+def test_source_names_the_stepping(tmp_path: Path, stepping: str) -> None:
+    """The file's `source` names the scheme the run took (every file said "paper mode" before, fast ones too)."""
+    scene = SMALL.with_values({"stepping": stepping})
+    out = run(scene, tmp_path / "run.nc", RunSettings(orbits=0.05, sample_every=0.05, snapshot_every=0.05, n_min=10))
+    assert xr.open_dataset(out).attrs["source"] == f"{ringsim.provenance.software()}, {stepping} mode"
+
+
 def test_file_holds_the_run(small_run: Path) -> None:
     """Time series every 0.1 orbit from 0 to 1, snapshots at 0, 0.5 and 1 orbits that are bit-identical to a
     separate in-memory simulation of the same scene, and the per-run results as scalars; also readable by the

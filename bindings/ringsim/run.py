@@ -378,7 +378,7 @@ def build_dataset(sim: Simulation, sampler: Sampler, settings: RunSettings, wall
     attrs: dict[str, Any] = {
         "Conventions": "CF-1.10",
         "title": f"ringsim run: a = {sampler.scene.a_km:g} km, N = {sampler.n}, seed {sampler.scene.seed}",
-        "source": f"{software()}, paper mode",
+        "source": f"{software()}, {sampler.scene.stepping} mode",
         "history": f"{time.strftime('%Y-%m-%dT%H:%M:%SZ', time.gmtime())} ringsim run",
         "ringsim_version": _core.__version__,
         "git_commit": _core.__git_commit__,
