@@ -20,20 +20,38 @@ $defs:
     default: {}
   distances:
     description: >-
-      Distances from Saturn's centre in km (integers, used in the run paths as a_km~<value>): a list, or a
-      range {start, stop, step} with both ends included.
+      Distances from Saturn's centre in km (integers, used in the run paths as a_km~<value>): a fixed grid (a
+      list, or a range {start, stop, step} with both ends included), or {coarse: <fixed grid>, resolution: km}:
+      the coarse grid first, then distances added by bisection wherever the accretion outcome changes until each
+      such bracket is at most `resolution` wide (ringsim.refine)
     oneOf:
-      - type: array
-        minItems: 1
-        uniqueItems: true
-        items: {type: integer, minimum: 60000, maximum: 1000000}
+      - $ref: "#/$defs/distance_list"
+      - $ref: "#/$defs/distance_range"
       - type: object
         additionalProperties: false
-        required: [start, stop, step]
+        required: [coarse, resolution]
         properties:
-          start: {type: integer, minimum: 60000, maximum: 1000000, description: "first distance, km"}
-          stop: {type: integer, minimum: 60000, maximum: 1000000, description: "last distance (included), km"}
-          step: {type: integer, minimum: 1, maximum: 100000, description: "spacing, km"}
+          coarse:
+            description: the coarse grid, run first
+            oneOf: [{$ref: "#/$defs/distance_list"}, {$ref: "#/$defs/distance_range"}]
+          resolution:
+            type: integer
+            minimum: 1
+            maximum: 100000
+            description: "width (km) at which a bracket of the accretion transitions stops being refined (the paper: 1000)"
+  distance_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: integer, minimum: 60000, maximum: 1000000}
+  distance_range:
+    type: object
+    additionalProperties: false
+    required: [start, stop, step]
+    properties:
+      start: {type: integer, minimum: 60000, maximum: 1000000, description: "first distance, km"}
+      stop: {type: integer, minimum: 60000, maximum: 1000000, description: "last distance (included), km"}
+      step: {type: integer, minimum: 1, maximum: 100000, description: "spacing, km"}
   run_settings:
     description: >-
       Settings of ringsim.run.RunSettings for the runs (times in orbital periods). Given at the top level, for an
@@ -55,6 +73,7 @@ $defs:
       link_fraction: {type: number, minimum: 0, exclusiveMaximum: 1, description: "clump link: gap < this × (r_i + r_j)", default: 0.05}
       max_overlap: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, description: "stop a run beyond this overlap ξ/(r_i + r_j)", default: 0.25}
       audit: {type: boolean, description: "fast mode: count the contacts its gap test missed (counter_missed_contacts in each run file; about twice the time)", default: false}
+      stop_when_accreted: {type: boolean, description: "end a run once its accretion is confirmed (a clump kept 2 orbits after the discarded start): accreted_2, T_acc, N_acc as in the whole run; accreted_8, methods 2-3 and steady-state means not measured. For onset surveys (Table 2, Fig. 11), not for experiments whose figures need the whole run", default: false}
   value:
     description: >-
       One value of an experiment: a number or word set on the experiment's `parameter`, or a mapping with its
@@ -107,11 +126,23 @@ $defs:
           per-sample variables kept in the gathered dataset (every run's file keeps all of them); default
           H_q, c_total, c_local, toomre_q, impact_rate and the largest clump's size, spin and shape
 
+# A survey builds the whole report from every experiment; a table2 survey only Table 2 and its onset summary
+if: {properties: {survey: {const: table2}}}
+then:
+  properties: {experiments: {required: [standard, restitution, friction, sizes, optical_depth]}}
+else:
+  properties:
+    experiments:
+      required: [standard, omega0, gravity_dt, particles, restitution, friction, sizes, optical_depth, density,
+                 aggregates, gravity_method, snapshots]
+
 properties:
   survey:
     type: string
-    enum: [quick, paper, smoke, custom]
-    description: which survey this is; printed on every table, figure and the report
+    enum: [quick, paper, smoke, custom, table2]
+    description: >-
+      which survey this is; printed on every table, figure and the report. table2: Table 2's experiments only
+      (their table, onset summary and figure; no report)
   label:
     type: string
     minLength: 1
@@ -218,8 +249,6 @@ properties:
     description: >-
       every experiment of DESIGN.md section 7 (each feeds tables and figures of the report), and optionally one per
       numerical knob the others do not vary (each feeds the accretion outcome of the accuracy-versus-cost section)
-    required: [standard, omega0, gravity_dt, particles, restitution, friction, sizes, optical_depth, density,
-               aggregates, gravity_method, snapshots]
     properties:
       standard: {$ref: "#/$defs/experiment", description: "the standard series (Figs. 3-4)"}
       omega0: {$ref: "#/$defs/experiment", description: "spring frequency omega0/Omega (Table 1, Fig. 7a)"}

@@ -327,3 +327,37 @@ def test_steady_state_deviation_is_welchs_test() -> None:
     assert other["c_total_p"] == pytest.approx(want, rel=1e-9) and 0.0 < want < 1.0
     assert math.isnan(single["c_total_deviation"]) and math.isnan(single["c_total_p"])
     assert math.isnan(analysis.accretion_deviation(ds, "ref", steady_a_km=150000)[1]["c_total_p"])
+
+
+def test_impacts_per_orbit_by_size_count_each_particle_of_a_pair() -> None:
+    """6 small and 6 large particles, impacts after the discard over 2 orbits: 3 small-small, 4 small-large, 1
+    large-large. A small particle takes part in 2·3/6 impacts with small ones and 4/6 with large ones (per 2 orbits),
+    a large one in 4/6 with small and 2·1/6 with large; weighted by the bins they add up to the 2·8/12 impacts per
+    particle of the whole layer."""
+    rng = np.random.default_rng(3)
+    n, edges = 12, np.array([0.5, 1.0, 2.0])
+    radii = np.r_[np.full(6, 0.7), np.full(6, 1.5)]
+    count = np.array([[3.0, 4.0], [4.0, 1.0]])  # symmetric, each impact once (diagnostics.impact_speed_table)
+    pos, vel = rng.uniform(-20, 20, (1, n, 3)), rng.normal(0, 1e-3, (1, n, 3))
+    ds = xr.Dataset(
+        {
+            "size_bin_edges": ("size_bin_edge", edges),
+            "radius": ("particle", radii),
+            "mass": ("particle", 900 * 4 / 3 * np.pi * radii**3),
+            "c_total_by_size": (("time", "size_bin"), np.ones((3, 2))),
+            "impact_count_by_size": (("size_bin", "size_bin_other"), count),
+            "impact_speed_by_size": (("size_bin", "size_bin_other"), np.full((2, 2), 1e-3)),
+            "derived_L": 50.0,
+            "derived_Omega": 1.5e-4,
+            "derived_period": 2 * np.pi / 1.5e-4,
+            **{c: (("snapshot", "particle"), pos[..., k]) for k, c in enumerate("xyz")},
+            **{c: (("snapshot", "particle"), vel[..., k]) for k, c in enumerate(("vx", "vy", "vz"))},
+        },
+        coords={"snapshot": [2.0]},
+    )
+    post = np.array([False, True, True])
+    out = analysis._by_size(ds, post, discard=2.0, orbits=4.0)
+    expected = np.array([[2 * 3 / 6, 4 / 6], [4 / 6, 2 * 1 / 6]]) / 2.0
+    np.testing.assert_allclose(out["impacts_per_orbit_by_size"], expected, rtol=1e-12)
+    per_particle = (out["impacts_per_orbit_by_size"].sum(axis=1) * out["n_by_size"]).sum() / n
+    assert per_particle == pytest.approx(2 * 8 / 12 / 2.0, rel=1e-12)

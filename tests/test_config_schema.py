@@ -12,7 +12,7 @@ SCHEMA = yaml.safe_load((REPO / "config" / "schema.yaml").read_text(encoding="ut
 KEYWORDS = {
     "$schema", "title", "description", "type", "additionalProperties", "required", "$defs", "properties",
     "propertyNames", "pattern", "default", "oneOf", "minItems", "uniqueItems", "items", "minimum", "maximum",
-    "exclusiveMinimum", "exclusiveMaximum", "$ref", "enum", "minLength",
+    "exclusiveMinimum", "exclusiveMaximum", "$ref", "enum", "minLength", "if", "then", "else", "const",
 }  # fmt: skip
 
 
@@ -70,7 +70,7 @@ def test_every_key_has_a_description_type_range_and_default():
             assert "default" in sub, f"{path}: optional without a default"
 
 
-@pytest.mark.parametrize("name", ["config.yaml", "paper.yaml", "smoke.yaml"])
+@pytest.mark.parametrize("name", ["config.yaml", "paper.yaml", "smoke.yaml", "table2.yaml"])
 def test_shipped_configurations_satisfy_the_schema(name):
     config = yaml.safe_load((REPO / "config" / name).read_text(encoding="utf-8"))
     jsonschema.Draft202012Validator(SCHEMA).validate(config)

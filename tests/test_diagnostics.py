@@ -650,6 +650,70 @@ def test_accretion_summary_without_clumps_or_samples():
     assert math.isnan(s["mean_H_q"]) and math.isnan(s["aggregate_time_fraction"])
 
 
+def watched_stop(times: np.ndarray, lab: np.ndarray, discard: float) -> float | None:
+    """Where a run watching for its accretion (ringsim.run.AccretionWatch, looked for every orbit) stops: the
+    time of the confirming clump's sample, or None."""
+    from ringsim.run import AccretionWatch
+
+    watch = AccretionWatch(discard, n_min=20)
+    for k in range(10, len(times) + 1, 10):
+        seen = watch.confirmed({"time": list(times[:k]), "clump_label": list(lab[:k])})
+        if seen is not None:
+            return seen
+    return None
+
+
+@pytest.mark.parametrize(
+    ("intervals", "confirmed"),
+    [
+        ([(12.0, 15.0)], 12.0),  # seen after the discard, kept 3 orbits
+        ([(3.0, 6.0)], None),  # only inside the discarded start
+        ([(3.0, 14.0)], 10.0),  # from inside the discard on: the first post-discard sample confirms it
+        ([(12.0, 13.0), (14.0, 24.0)], 14.0),  # a 1-orbit clump first
+        ([(9.0, 11.5)], None),  # 1.5 orbits after the discard
+        ([(27.0, 30.0)], 27.0),  # confirmed at the last sample
+        ([], None),
+    ],
+)
+def test_a_watched_run_stops_where_the_whole_run_accretes(intervals, confirmed):
+    """As samples arrive, the watch finds the first clump after the discarded start that keeps its members 2
+    orbits, exactly when the whole run's accretion_summary says it accreted; on the samples up to where it stops,
+    the summary's accreted_2, T_acc and N_acc are those of the whole run."""
+    times, lab, hq, imp = accretion_series(intervals)
+    whole = D.accretion_summary(times, lab, hq, imp, discard=10.0)
+    seen = watched_stop(times, lab, 10.0)
+    assert seen == (pytest.approx(confirmed) if confirmed is not None else None)
+    assert whole["accreted_2"] == (1.0 if confirmed is not None else 0.0)
+    if confirmed is not None:
+        stop = int(np.searchsorted(times, confirmed + 2.0 - 1e-9)) + 1  # the samples a stopped run keeps (at least)
+        stop = min(len(times), int(math.ceil(stop / 10.0)) * 10 + 1)
+        part = D.accretion_summary(times[:stop], lab[:stop], hq[:stop], imp[:stop], discard=10.0)
+        for key in ("accreted_2", "T_acc", "N_acc"):
+            assert part[key] == whole[key]
+
+
+def test_a_watched_run_agrees_with_the_whole_run_on_random_clumps():
+    """Random clumps of random lives and members (some drifting like wakes) over 200 draws: the watch stops iff
+    the whole run accretes, at its first post-discard aggregate."""
+    rng = np.random.default_rng(11)
+    times = np.arange(201) * 0.1
+    for _ in range(200):
+        lab = np.full((len(times), 60), -1)
+        for c in range(rng.integers(0, 4)):
+            t0 = rng.uniform(0, 19)
+            life = rng.exponential(1.5)
+            drift = int(rng.integers(0, 4))
+            for k in np.flatnonzero((times >= t0) & (times <= t0 + life)):
+                lab[k, (np.arange(20 * c, 20 * c + 20) + drift * (k % 7)) % 60] = c
+        whole = D.accretion_summary(times, lab, np.zeros(len(times)), times, discard=5.0)
+        life, _ = D.clump_survival(lab, times, horizon=2.0)
+        post = np.flatnonzero((times >= 5.0 - 1e-9) & (life >= 2.0 - 1e-9))
+        seen = watched_stop(times, lab, 5.0)
+        assert (seen is not None) == (whole["accreted_2"] == 1.0)
+        if seen is not None:
+            assert seen == pytest.approx(times[post[0]])
+
+
 # --------------------------------------------------------------------------------------------------------------------
 # one aggregate: shape and spin
 

@@ -92,7 +92,7 @@ def test_file_holds_the_run(small_run: Path) -> None:
     assert np.array_equal(ds["vz"].sel(snapshot=0.5).values, sim.velocities[:, 2])
     assert np.array_equal(ds["radius"].values, sim.radii)
     assert float(ds["energy"].isel(time=5)) == sim.energy()
-    assert float(ds["impacts_per_particle"].isel(time=5)) == sim.counters["impacts"] / 100
+    assert float(ds["impacts_per_particle"].isel(time=5)) == 2 * sim.counters["impacts"] / 100
     for name in ("accreted_2", "accreted_8", "aggregate_time_fraction", "mean_H_q", "T_acc", "N_acc"):
         assert ds[name].ndim == 0
     assert float(ds["T_acc"]) == np.inf or 0 <= float(ds["T_acc"]) <= 1.0
@@ -126,6 +126,9 @@ def test_resume_after_sigkill_gives_the_same_data(tmp_path: Path) -> None:
     os.kill(proc.pid, signal.SIGKILL)
     proc.wait()
     assert not killed.exists()
+    with np.load(ckpt) as saved:
+        before = float(saved["wall_seconds"])
+    assert before > 0
     resumed = cli("run", *args, "-o", str(killed), "--resume")
     assert resumed.returncode == 0, resumed.stderr
     assert not ckpt.exists()  # removed once the file is written
@@ -135,6 +138,7 @@ def test_resume_after_sigkill_gives_the_same_data(tmp_path: Path) -> None:
     for name in a.data_vars:
         assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
     assert a.attrs["counter_impacts"] == b.attrs["counter_impacts"]
+    assert b.attrs["wall_seconds"] > before  # the time before the kill is carried over
 
 
 def test_blow_up_stops_without_output(tmp_path: Path) -> None:
@@ -223,3 +227,87 @@ def test_existing_output_resume_and_folders_are_checked(tmp_path: Path) -> None:
         assert done.returncode != 0, args
         assert message in done.stderr, (args, done.stderr)
     assert out.read_bytes() == b"precious"
+
+
+# --------------------------------------------------------------------------------------------------------------------
+# Runs that stop at their accretion
+
+
+def accreting_scene(a_km: float, seed: int) -> Scene:
+    """N = 100 with soft springs: aggregates within a few orbits at 160 000 km, none at 125 000 km."""
+    return Scene(n_particles=100, a_km=a_km, gravity=Gravity(r_grav=15.0), seed=seed).with_values(
+        {"impacts.omega0_over_omega": 100}
+    )
+
+
+def test_a_run_stopped_at_its_accretion_keeps_the_onset(tmp_path: Path) -> None:
+    """On the same seeds, with and without stop_when_accreted: identical accretion begins / continuous distances
+    and per-run accreted_2, T_acc and N_acc; the stopped runs end 2 orbits after the first post-discard aggregate
+    at the latest check (every orbit), say so in their attributes and leave the whole-run measures unmeasured."""
+    from ringsim.analysis import accretion_distances
+
+    distances, seeds = (125_000.0, 160_000.0), (1, 2)
+    whole_settings = RunSettings(orbits=6, discard=2, n_min=10, checkpoint_every=0, max_overlap=0.45)
+    results = {}
+    for stop in (False, True):
+        settings = RunSettings(**{**whole_settings.__dict__, "stop_when_accreted": stop})
+        for a in distances:
+            for seed in seeds:
+                if stop and (a, seed) == (160_000.0, 2):  # one of them through the command line
+                    scene_file = tmp_path / "scene.yaml"
+                    scene_file.write_text(yaml.safe_dump(accreting_scene(a, seed).as_dict()), encoding="utf-8")
+                    out = tmp_path / "cli.nc"
+                    args = ["--orbits", "6", "--discard", "2", "--n-min", "10", "--checkpoint-every", "0"]
+                    args += ["--max-overlap", "0.45", "--stop-when-accreted", "-o", str(out)]
+                    assert cli("run", "--scene", str(scene_file), *args).returncode == 0
+                    path = out
+                else:
+                    path = run(accreting_scene(a, seed), tmp_path / f"{stop}-{a:g}-{seed}.nc", settings)
+                results[stop, a, seed] = xr.open_dataset(path).load()
+    grids = {
+        stop: np.array([[float(results[stop, a, s]["accreted_2"]) for s in seeds] for a in distances])
+        for stop in (False, True)
+    }
+    assert grids[True][1].sum() == 2 and grids[True][0].sum() == 0  # the test means something: both kinds of layer
+    assert accretion_distances(distances, grids[True]) == accretion_distances(distances, grids[False])
+    for a in distances:
+        for seed in seeds:
+            whole, stopped = results[False, a, seed], results[True, a, seed]
+            for name in ("accreted_2", "T_acc", "N_acc"):
+                assert float(whole[name]) == float(stopped[name]), (a, seed, name)
+            if float(stopped["accreted_2"]):
+                end = float(stopped["time"].values[-1])
+                assert stopped.attrs["stopped_early"] == 1 and stopped.attrs["stopped_at_orbits"] == end
+                assert end < 6 and "accretion confirmed" in stopped.attrs["stop_reason"]
+                for name in ("accreted_8", "aggregate_time_fraction", "mean_H_q"):
+                    assert np.isnan(float(stopped[name])) and "not measured" in stopped[name].attrs["long_name"]
+                # the clump that confirmed it was seen >= 2 orbits earlier, and less than one check interval more
+                seen = float(stopped.attrs["stop_reason"].split("t = ")[1].split(" ")[0])
+                assert 2.0 - 1e-9 <= end - seen < 3.0 + 1e-9 and seen >= 2.0 - 1e-9
+                assert np.array_equal(stopped["x"].values, whole["x"].sel(snapshot=stopped["snapshot"]).values)
+            else:
+                assert stopped.attrs["stopped_early"] == 0 and float(stopped["time"].values[-1]) == 6.0
+
+
+def test_impacts_count_for_both_particles(tmp_path: Path) -> None:
+    """The paper's impact frequency: one head-on impact between two of 12 particles (the other 10 far apart and at
+    rest in a plain periodic box) is one impact for each of the two, 2/12 impacts per particle."""
+    from two_body import free_scene
+
+    from ringsim.accuracy import pair_state
+    from ringsim.run import Sampler
+
+    scene = free_scene().with_values({"n_particles": 12})
+    radii = np.ones(12)
+    pos, vel = np.zeros((12, 3)), np.zeros((12, 3))
+    pos[:2], vel[:2], _ = pair_state(radii[:2], np.array([2.01, 0.0, 0.0]), np.array([-1e-3, 0.0, 0.0]))
+    pos[2:, 1] = 10.0 * np.arange(1, 11)
+    sim = Simulation(scene, positions=pos, velocities=vel, radii=radii)
+    sampler = Sampler(scene, RunSettings(), 12, None)
+    sampler.sample(sim, 0.0)
+    sim.advance(round(30.0 / sim.derived["dt"]))  # touch after 10 s, apart again well before 30 s
+    sampler.sample(sim, 0.0)
+    assert sim.counters["impacts"] == 1
+    assert sampler.records["impacts_per_particle"] == [0.0, 2.0 / 12.0]
+    span = sampler.records["time"][1]
+    assert sampler.records["impact_rate"][1] == pytest.approx(2.0 / 12.0 / span, rel=1e-12)

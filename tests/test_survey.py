@@ -80,6 +80,21 @@ INVALID: list[tuple[str, Callable[[dict[str, Any]], None], list[str]]] = [
     ),
     ("a_km_below_range", _set("a_km", value=[10]), ["'a_km[0]'", "less than the minimum of 60000"]),
     (
+        "a_km_coarse_off_the_resolution",
+        _set("a_km", value={"coarse": [120000, 128500], "resolution": 1000}),
+        ["'a_km'", "[128500] not on the 1000 km grid from 120000 km"],
+    ),
+    (
+        "a_km_resolution_zero",
+        _set("a_km", value={"coarse": [120000, 128000], "resolution": 0}),
+        ["'a_km.resolution'", "less than the minimum of 1"],
+    ),
+    (
+        "a_km_refinement_needs_a_resolution",
+        _set("a_km", value={"coarse": [120000, 128000]}),
+        ["'a_km'", "'resolution' is a required property"],
+    ),
+    (
         "a_km_range_backwards",
         _set("a_km", value={"start": 150000, "stop": 140000, "step": 1000}),
         ["'a_km'", "stop must be >= start"],

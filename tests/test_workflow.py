@@ -30,7 +30,7 @@ import pytest
 import yaml
 from test_survey import INVALID, PAPER_RUNS
 
-from ringsim import survey
+from ringsim import onsets, survey
 
 pytestmark = pytest.mark.workflow
 
@@ -172,6 +172,68 @@ def test_invalid_config_refused_by_snakemake(tmp_path: Path, case: str) -> None:
         assert piece in text, f"{piece!r} not in:\n{text[-3000:]}"
     assert "Traceback" not in text  # a message, not a crash
     assert not (workdir / "results").exists()
+
+
+def refined_config() -> dict[str, Any]:
+    """The smoke survey as a Table 2 survey: Table 2's experiments only, runs that stop at their accretion, and
+    distances refined from a coarse grid every 8000 km to 2000 km (2 rounds)."""
+    config = copy.deepcopy(SMOKE)
+    config["survey"], config["label"] = "table2", "refined smoke survey"
+    config["run"].update(stop_when_accreted=True, orbits=4)  # accretion confirmable from 2.5 orbits, checked each
+    config["a_km"] = {"coarse": [140000, 148000, 156000, 164000], "resolution": 2000}
+    keep = ("standard", "restitution", "friction", "sizes", "optical_depth")
+    config["experiments"] = {k: v for k, v in config["experiments"].items() if k in keep}
+    config.pop("bench", None)
+    return config
+
+
+def test_table2_survey_dry_run_shows_its_plan(tmp_path: Path) -> None:
+    """`snakemake --configfile config/table2.yaml -n` plans the coarse pass of every row and its refinement rounds
+    (checkpoints), and no report."""
+    text = ok(snakemake(tmp_path, "--configfile", str(ROOT / "config" / "table2.yaml"), "-n"))
+    plan = survey.load(ROOT / "config" / "table2.yaml", SCHEMA)
+    stats = job_stats(text)
+    assert stats["simulate"] == len(plan.runs)
+    refined = [(e.name, v) for e in plan.experiments.values() for v in e.refined()]
+    assert stats["refine"] == sum(v.refine.rounds for _, v in refined) == 3 * len(refined)
+    assert stats["refined"] == len(refined) == 16
+    assert "report" not in stats and stats["onsets"] == 5
+    assert "checkpoint jobs, which will result in alteration of the DAG" in text
+    assert not (tmp_path / "results").exists()
+
+
+def test_refined_survey_end_to_end(tmp_path: Path) -> None:
+    """A refined survey at toy size to its per-run onsets: each round's plan reads the runs so far and adds the
+    midpoints of the brackets where an outcome changes; the gathered dataset holds exactly the final plan's
+    distances; no bracket wider than the resolution is left where an outcome changes; runs stop at their accretion."""
+    import xarray as xr
+
+    from ringsim.refine import Refinement, brackets
+
+    config = write_config(tmp_path / "refined.yaml", refined_config())
+    workdir = tmp_path / "work"
+    workdir.mkdir()
+    ok(snakemake(workdir, "--configfile", str(config), "-c2", "results/onsets/standard.csv", timeout=900))
+    plans = [json.loads((workdir / f"results/refine/standard/all/round~{k}.json").read_text()) for k in (1, 2)]
+    assert plans[0]["rounds"] == 2 and plans[0]["coarse"] == [140000, 148000, 156000, 164000]
+    assert plans[1]["distances"] == sorted({*plans[0]["distances"], *plans[1]["added"]})
+    assert sorted(map(int, plans[1]["outcomes"])) == plans[0]["distances"]
+    final = plans[1]["distances"]
+    refinement = Refinement(tuple(plans[0]["coarse"]), 2000)
+    with xr.open_dataset(workdir / "results/datasets/standard.nc") as ds:
+        assert [int(a) for a in ds["a_km"].values] == final
+        assert int(np.isfinite(ds["accreted_2"].values).sum()) == 2 * len(final)
+        accreted = ds["accreted_2"].values[0]
+        stopped = ds["stopped_early"].values[0]
+        orbits = ds["orbits"].values[0]
+    outcomes = {a: (int(row.sum()), 2) for a, row in zip(final, accreted, strict=True)}
+    assert brackets(outcomes, refinement) == []
+    assert 0 < accreted.sum() < accreted.size  # both outcomes: the refinement had brackets to refine
+    assert np.all(accreted[stopped == 1] == 1) and np.all(orbits[stopped == 1] < 4) and stopped.sum() > 0
+    assert np.all(orbits[stopped == 0] == 4)
+    table = onsets.read_csv(workdir / "results/onsets/standard.csv")
+    assert len(table.runs) == 2 * len(final) and table.provenance["survey"] == "refined smoke survey"
+    assert {r["a_km"] for r in table.runs} == set(final)
 
 
 # --------------------------------------------------------------------------------------------------------------------

@@ -30,12 +30,12 @@ RUN_SCALARS: dict[str, tuple[str, str]] = {
     "mean_H_q": ("1", "mean H_q after the discarded start, q_H = 5, ~5 particles per cell (method 3)"),
     "mean_H_q_scaled": ("1", "mean H_q after the discarded start at the value's q_H (method 3, scaled)"),
     "T_acc": ("1", "orbital periods until the first aggregate (inf: none)"),
-    "N_acc": ("1", "impacts per particle before the first aggregate (inf: none)"),
+    "N_acc": ("1", "impacts per particle before the first aggregate (a pair impact counts for both; inf: none)"),
     "c_total": ("m s-1", "mean 3-D velocity dispersion after the discarded start"),
     "c_r": ("m s-1", "mean radial velocity dispersion after the discarded start"),
     "c_local": ("m s-1", "mean local velocity dispersion (10 nearest neighbours) after the discarded start"),
     "toomre_q": ("1", "mean Toomre Q (eq. 23) after the discarded start"),
-    "impact_rate": ("1", "impacts per particle per orbital period after the discarded start"),
+    "impact_rate": ("1", "impacts per particle per orbital period after the discarded start (both of a pair count)"),
     "spin_z_over_omega": ("1", "largest clump's spin omega_z/Omega, mean over the last 10 orbits"),
     "spin_z_over_omega_std": ("1", "its standard deviation over the last 10 orbits"),
     "mean_particle_spin_z_over_omega": ("1", "mean particle spin_z/Omega in the snapshots of the last 10 orbits"),
@@ -52,7 +52,9 @@ RUN_SCALARS: dict[str, tuple[str, str]] = {
     "orbits": ("1", "orbital periods simulated"),
     "discard": ("1", "orbital periods discarded by the accretion analysis"),
     "wall_seconds": ("s", "wall time of the run"),
+    "stopped_early": ("1", "1 where the run ended at its confirmed accretion (settings stop_when_accreted)"),
 }
+
 SIZE_SCALARS: dict[str, tuple[str, str]] = {
     "n_by_size": ("1", "particles per size bin"),
     "radius_by_size": ("m", "mean radius per size bin"),
@@ -62,8 +64,40 @@ SIZE_SCALARS: dict[str, tuple[str, str]] = {
 }
 PAIR_SCALARS: dict[str, tuple[str, str]] = {
     "impact_speed_by_size": ("m s-1", "rms normal impact speed between size bins after the discarded start"),
-    "impacts_per_orbit_by_size": ("1", "impacts per particle of the first bin per orbit with the second bin"),
+    "impacts_per_orbit_by_size": (
+        "1",
+        "impacts per particle of the first bin per orbit with particles of the second bin (each particle of a pair "
+        "counts its impact)",
+    ),
 }
+
+
+# What a run that stopped at its accretion does not measure (NaN): whole-run results, steady-state means and the
+# aggregate's last 10 orbits. Its accreted_2, T_acc and N_acc are those of the whole run.
+WHOLE_RUN_SCALARS = (
+    "accreted_8",
+    "aggregate_time_fraction",
+    "mean_H_q",
+    "mean_H_q_scaled",
+    "mean_renyi",
+    "c_total",
+    "c_r",
+    "c_local",
+    "toomre_q",
+    "impact_rate",
+    "spin_z_over_omega",
+    "spin_z_over_omega_std",
+    "mean_particle_spin_z_over_omega",
+    "b_over_a",
+    "b_over_a_std",
+    "c_over_a",
+    "c_over_a_std",
+    "final_mass_fraction",
+    "c_total_by_size",
+    "c_local_by_size",
+    "impact_speed_by_size",
+    "impacts_per_orbit_by_size",
+)
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -130,6 +164,10 @@ def run_summary(ds: Any, q_h: float) -> dict[str, Any]:
     out["wall_seconds"] = float(ds.attrs["wall_seconds"])
     if "size_bin" in ds.sizes:
         out.update(_by_size(ds, post, discard, orbits))
+    out["stopped_early"] = float(ds.attrs.get("stopped_early", 0))
+    if out["stopped_early"]:  # ended at its accretion: no steady state, no last 10 orbits of the whole run
+        for name in (n for n in WHOLE_RUN_SCALARS if n in out):
+            out[name] = np.full_like(np.asarray(out[name], dtype=np.float64), math.nan)
     return out
 
 
@@ -165,9 +203,10 @@ def _by_size(ds: Any, post: npt.NDArray[np.bool_], discard: float, orbits: float
         count = np.asarray(ds["impact_count_by_size"].values, dtype=np.float64)
         span = max(orbits - discard, _TOL)
         out["impact_speed_by_size"] = np.asarray(ds["impact_speed_by_size"].values, dtype=np.float64)
-        # impacts of a particle of bin i with particles of bin j: every i-j impact counts for one particle of each
-        sym = count + count.T - np.diag(np.diag(count))
-        out["impacts_per_orbit_by_size"] = (sym + np.diag(np.diag(count))) / n[:, None] / span
+        # impacts of a particle of bin i with particles of bin j (count is symmetric, each i-j impact once): an
+        # impact between bins i != j is one impact of one particle of bin i, one within bin i is one of two
+        per_bin = count + np.diag(np.diag(count))
+        out["impacts_per_orbit_by_size"] = per_bin / n[:, None] / span
     else:
         out["impact_speed_by_size"] = np.full((k, k), math.nan)
         out["impacts_per_orbit_by_size"] = np.full((k, k), math.nan)
@@ -392,13 +431,14 @@ def analyse(ds: Any, bootstrap: Mapping[str, Any]) -> Any:
     for s in ("2", "8"):
         acc = ds[f"accreted_{s}"].values
         k = np.nansum(acc, axis=2)
+        n_measured = np.isfinite(acc).sum(axis=2).astype(np.float64)  # accreted_8: not in runs stopped early
         with np.errstate(invalid="ignore", divide="ignore"):
-            p = np.where(n_runs > 0, k / n_runs, math.nan)
+            p = np.where(n_measured > 0, k / n_measured, math.nan)
         lo = np.full((nv, na), math.nan)
         hi = np.full((nv, na), math.nan)
         for i in range(nv):
             for j in range(na):
-                lo[i, j], hi[i, j] = wilson_interval(k[i, j], n_runs[i, j], conf)
+                lo[i, j], hi[i, j] = wilson_interval(k[i, j], n_measured[i, j], conf)
         survive = f"surviving >= {s} orbits"
         put(f"p_accreted_{s}", p, "1", f"fraction of seeds with a clump {survive} (method 1)")
         put(f"p_accreted_{s}_lo", lo, "1", f"Wilson {conf:.0%} lower bound of p_accreted_{s}")

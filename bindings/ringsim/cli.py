@@ -110,6 +110,7 @@ def run_command(args: argparse.Namespace) -> int:
         link_fraction=args.link_fraction,
         max_overlap=args.max_overlap,
         audit=args.audit,
+        stop_when_accreted=args.stop_when_accreted,
     )
     try:
         path = run(scene, args.output, settings, force=args.force, resume=args.resume, progress=Progress(args.orbits))
@@ -206,6 +207,44 @@ def bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def refine_plan(args: argparse.Namespace) -> int:
+    """Runs of each Table 2 row's adaptive plan against the fixed grid (ringsim.refine.row_plans)."""
+    import csv
+
+    from . import onsets, refine, survey
+
+    root = Path(__file__).resolve().parents[2]
+    schema = Path(args.schema) if args.schema else Path(args.config).resolve().parent / "schema.yaml"
+    try:
+        refined, fixed = survey.load(args.config, schema), survey.load(args.fixed, schema)
+    except survey.ConfigError as err:
+        raise ValueError(str(err)) from err
+    reference_path = Path(args.reference or root / "reports" / "reference" / "table2.csv")
+    with open(reference_path, encoding="utf-8", newline="") as f:
+        reference = list(csv.DictReader(f))
+    measured = onsets.read_csv(args.measured) if args.measured else None
+    rows = refine.row_plans(refined, fixed, reference, measured)
+    print(f"{'row':24s} {'paper begins-continuous':>24s} {'fixed runs':>10s} {'adaptive':>9s} {'ratio':>6s}", end="")
+    print(f" {'core-h':>7s}" if measured else "")
+    for r in rows:
+        span = f"{r['begins_km']:,.0f}-{r['continuous_km']:,.0f}"
+        if r["shares_runs_of"]:
+            print(f"{r['row']:24s} {span:>24s}   the runs of {r['shares_runs_of']}")
+            continue
+        line = f"{r['row']:24s} {span:>24s} {r['fixed_runs']:10d} {r['adaptive_runs']:9d} {r['ratio']:6.2f}"
+        print(line + (f" {r['core_hours']:7.2f}" if measured else ""))
+    own = [r for r in rows if not r["shares_runs_of"]]
+    fixed_runs, adaptive_runs = sum(r["fixed_runs"] for r in own), sum(r["adaptive_runs"] for r in own)
+    print(f"{'all rows':24s} {'':24s} {fixed_runs:10d} {adaptive_runs:9d} {fixed_runs / adaptive_runs:6.2f}", end="")
+    print(f" {sum(r['core_hours'] for r in own):7.1f}" if measured else "")
+    if measured:
+        print(
+            f"core-hours from {args.measured}'s mean cost per run scaled to each row by the planner's cost model: "
+            "an estimate (a row's outcomes change its cost)"
+        )
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="ringsim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -235,6 +274,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     r.add_argument("--link-fraction", type=float, default=0.05, help="clump link: gap < this × (r_i + r_j)")
     r.add_argument("--max-overlap", type=float, default=0.25, help="stop when an overlap exceeds this × (r_i + r_j)")
     r.add_argument("--audit", action="store_true", help="fast mode: count the contacts its gap test missed")
+    r.add_argument(
+        "--stop-when-accreted",
+        action="store_true",
+        help="end the run once its accretion is confirmed (onset results kept; whole-run measures not measured)",
+    )
     r.set_defaults(run=run_command)
     p = sub.add_parser("simulate", help="run a scene in memory and print its derived quantities and cost")
     scene_arguments(p)
@@ -268,6 +312,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     b.add_argument("--schema", help="the schema of --survey (default: schema.yaml beside it)")
     b.add_argument("--json", help="also write the results to this JSON file")
     b.set_defaults(run=bench)
+    rp = sub.add_parser(
+        "refine-plan",
+        help="runs of each Table 2 row's refined distances against the fixed grid, on the paper's distances",
+    )
+    rp.add_argument("--config", default="config/table2.yaml", help="the refined survey (default config/table2.yaml)")
+    rp.add_argument("--fixed", default="config/paper.yaml", help="the fixed-grid survey (default config/paper.yaml)")
+    rp.add_argument("--schema", help="the configurations' schema (default: schema.yaml beside --config)")
+    rp.add_argument("--reference", help="the paper's Table 2 (default reports/reference/table2.csv)")
+    rp.add_argument("--measured", help="an onset table (reports/table2/standard.csv) for core-hour estimates")
+    rp.set_defaults(run=refine_plan)
     v = sub.add_parser(
         "validate-fast",
         help="fast against paper mode over seeds: observables (Welch's t-test) and accretion counts",

@@ -10,7 +10,8 @@ the box ``[-L/2, L/2)²`` shear-periodic in x and periodic in y (see :class:`Box
 * Clumps (friends-of-friends through the shear-periodic images), their tracking across samples and the three
   accretion measures of Section 3 with T_acc and N_acc (eqs. 32-33): :func:`find_clumps`, :func:`track_clumps`,
   :func:`accretion_summary`; spin and ellipsoid shape of one aggregate: :func:`aggregate_properties`.
-* Impact speeds by size bin: :func:`size_bin_edges`, :func:`impact_speed_table`.
+* Impact counts as the paper counts them (every pair impact once for each of its two particles):
+  :func:`impacts_per_particle`; impact speeds by size bin: :func:`size_bin_edges`, :func:`impact_speed_table`.
 
 Image convention (as in core/box.hpp): the image of a particle at x + L sits at y - s(t) and has vy - 1.5 Ω L.
 Image translations are labelled by integers (n, m): T(n, m) maps (x, y, vy) to
@@ -366,6 +367,13 @@ def dispersions_by_size(
     return out
 
 
+def impacts_per_particle(pair_impacts: float, n: int) -> float:
+    """Impacts per particle of `pair_impacts` impacts among `n` particles, the paper's convention ("impacts per
+    particle", Table 3 and N_acc of eq. 33): each impact between two particles is one impact of each of them, so
+    one pair impact among n particles is 2/n impacts per particle."""
+    return 2.0 * pair_impacts / n
+
+
 def impact_speed_table(
     i: npt.ArrayLike, j: npt.ArrayLike, speed: npt.ArrayLike, radii: npt.ArrayLike, edges: npt.ArrayLike
 ) -> tuple[FloatArray, FloatArray]:
@@ -639,6 +647,23 @@ def clump_survival(
             if t[last] - t[k] > survival[k]:
                 survival[k], end[k] = t[last] - t[k], last
     return survival, end
+
+
+def first_aggregate_from(
+    labels: npt.ArrayLike, times: npt.ArrayLike, start: int, n_min: int = 20, survival: float = 2.0
+) -> tuple[int | None, int]:
+    """The first sample k >= `start` whose clump keeps its members `survival` orbits (as :func:`clump_survival`
+    judges it) among the samples seen so far, and the first sample not yet decided (one less than `survival`
+    orbits before the last sample). (k or None, next start.) A run watching for its accretion calls it as samples
+    arrive: a sample is decided once `survival` orbits follow it, so what it returns is what the whole run gives."""
+    t = np.asarray(times, dtype=np.float64)
+    lab = np.asarray(labels)
+    life, _ = clump_survival(lab[start:], t[start:], n_min, horizon=survival)
+    decided = t[start:] <= t[-1] - survival + _TIME_TOLERANCE
+    lasting = np.flatnonzero(decided & (life >= survival - _TIME_TOLERANCE))
+    if len(lasting):
+        return start + int(lasting[0]), start + int(lasting[0])
+    return None, start + int(decided.sum())
 
 
 def accretion_summary(

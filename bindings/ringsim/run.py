@@ -48,6 +48,10 @@ class RunSettings:
     # between small particles, so the bound leaves room for that.
     max_overlap: float = 0.25
     audit: bool = False  # fast mode's audit for missed contacts (Simulation.audit); about doubles its time
+    # End the run once method 1's accretion is confirmed (a clump seen after the discarded start keeps its members
+    # 2 orbits), checked every orbit: accreted_2, T_acc and N_acc are those of the whole run, while accreted_8,
+    # methods 2-3 and the steady-state means, which need the whole run, are not measured (NaN).
+    stop_when_accreted: bool = False
     renyi_grids: tuple[int, ...] = (4, 6, 8, 10, 16, 32)  # m_x = m_y stored for every sample (Fig. 4)
     renyi_q: tuple[float, ...] = (2.0, 3.0, 5.0, 10.0)
 
@@ -79,6 +83,7 @@ class RunSettings:
         need("link_fraction", finite(self.link_fraction) and 0 <= self.link_fraction < 1, "must be in [0, 1)")
         need("max_overlap", finite(self.max_overlap) and 0 < self.max_overlap < 1, "must be in (0, 1)")
         need("audit", isinstance(self.audit, bool), "must be true or false")
+        need("stop_when_accreted", isinstance(self.stop_when_accreted, bool), "must be true or false")
         need("renyi_grids", all(isinstance(g, int) and g >= 1 for g in self.renyi_grids), "must be integers >= 1")
         need("renyi_q", all(finite(q) and q > 1 for q in self.renyi_q), "must be numbers > 1")
 
@@ -129,8 +134,9 @@ class Sampler:
         counters = sim.counters
         impacts = int(counters["impacts"])
         span = t - self.last_time
-        self.add("impact_rate", (impacts - self.last_impacts) / self.n / span if span > 0 else math.nan)
-        self.add("impacts_per_particle", impacts / self.n)
+        since = diagnostics.impacts_per_particle(impacts - self.last_impacts, self.n)
+        self.add("impact_rate", since / span if span > 0 else math.nan)
+        self.add("impacts_per_particle", diagnostics.impacts_per_particle(impacts, self.n))
         i, j, speed = sim.drain_impacts()
         self.add("impact_speed_rms", float(np.sqrt(np.mean(speed**2))) if len(speed) else math.nan)
         if self.size_edges is not None and t > discard and len(speed):
@@ -219,8 +225,11 @@ VARIABLES: dict[str, tuple[str, str]] = {  # name: (units, long_name)
     "c_z": ("m s-1", "vertical velocity dispersion"),
     "c_local": ("m s-1", "velocity dispersion among each particle's 10 nearest neighbours"),
     "toomre_q": ("1", "Toomre parameter Q from c_r (eq. 23)"),
-    "impact_rate": ("1", "impacts per particle per orbital period since the previous sample"),
-    "impacts_per_particle": ("1", "impacts per particle since the start"),
+    "impact_rate": (
+        "1",
+        "impacts per particle per orbital period since the previous sample (a pair impact counts for both particles)",
+    ),
+    "impacts_per_particle": ("1", "impacts per particle since the start (a pair impact counts for both particles)"),
     "impact_speed_rms": ("m s-1", "rms normal speed of the impacts since the previous sample"),
     "renyi": ("1", "Renyi entropy H_q (eq. 25) for grids m_x = m_y and exponents q_H"),
     "H_q": ("1", "Renyi entropy H_q (eq. 25), about 5 particles per cell, q_H = 5"),
@@ -246,7 +255,7 @@ RESULTS: dict[str, tuple[str, str]] = {
     "aggregate_time_fraction": ("1", "fraction of the post-discard time with an aggregate present (method 2)"),
     "mean_H_q": ("1", "mean H_q after the discarded start (method 3)"),
     "T_acc": ("1", "orbital periods until the first aggregate (inf: none)"),
-    "N_acc": ("1", "impacts per particle before the first aggregate (inf: none)"),
+    "N_acc": ("1", "impacts per particle before the first aggregate (a pair impact counts for both; inf: none)"),
 }
 
 DERIVED_UNITS = {
@@ -284,7 +293,53 @@ def _flat(prefix: str, data: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def build_dataset(sim: Simulation, sampler: Sampler, settings: RunSettings, wall_seconds: float) -> Any:
+# Results that need the whole run: not measured (NaN) in a run that stopped at its accretion.
+WHOLE_RUN_RESULTS = ("accreted_8", "aggregate_time_fraction", "mean_H_q")
+SURVIVAL_ORBITS = 2.0  # method 1's survival, the one that decides accretion (accreted_2)
+
+
+@dataclass(frozen=True)
+class EarlyStop:
+    """Why and when a run ended before settings.orbits."""
+
+    orbits: float  # when it stopped
+    aggregate_orbits: float  # the sample of the clump that confirmed the accretion
+
+    @property
+    def reason(self) -> str:
+        return (
+            f"accretion confirmed: the clump seen at t = {self.aggregate_orbits:g} orbits (after the discarded start) "
+            f"kept its members {SURVIVAL_ORBITS:g} orbits (method 1)"
+        )
+
+
+class AccretionWatch:
+    """Finds, as samples arrive, the first clump after the discarded start that keeps its members
+    SURVIVAL_ORBITS (diagnostics.first_aggregate_from); a function of the records alone, so a resumed run stops
+    where the uninterrupted one does."""
+
+    def __init__(self, discard: float, n_min: int) -> None:
+        self.discard, self.n_min, self.start = discard, n_min, 0
+
+    def confirmed(self, records: dict[str, list[Any]]) -> float | None:
+        """The time (orbits) of the confirming clump's sample, or None."""
+        times = np.asarray(records["time"], dtype=np.float64)
+        self.start = max(self.start, int(np.searchsorted(times, self.discard - 1e-9)))
+        if self.start >= len(times):
+            return None
+        labels = np.asarray(records["clump_label"][self.start :])
+        found, next_start = diagnostics.first_aggregate_from(
+            labels, times[self.start :], 0, self.n_min, SURVIVAL_ORBITS
+        )
+        if found is not None:
+            return float(times[self.start + found])
+        self.start += next_start
+        return None
+
+
+def build_dataset(
+    sim: Simulation, sampler: Sampler, settings: RunSettings, wall_seconds: float, stop: EarlyStop | None = None
+) -> Any:
     import xarray as xr
 
     rec = sampler.records
@@ -369,7 +424,10 @@ def build_dataset(sim: Simulation, sampler: Sampler, settings: RunSettings, wall
         n_min=settings.n_min,
     )
     for name, (units, long_name) in RESULTS.items():
-        data[name] = ((), float(summary[name]), {"units": units, "long_name": long_name})
+        value = math.nan if stop is not None and name in WHOLE_RUN_RESULTS else float(summary[name])
+        if stop is not None and name in WHOLE_RUN_RESULTS:
+            long_name += "; not measured: the run stopped at its accretion"
+        data[name] = ((), value, {"units": units, "long_name": long_name})
     derived = sim.derived
     for name, units in DERIVED_UNITS.items():
         data[f"derived_{name}"] = ((), float(derived[name]), {"units": units, "long_name": f"derived {name}"})
@@ -397,6 +455,10 @@ def build_dataset(sim: Simulation, sampler: Sampler, settings: RunSettings, wall
     attrs["settings_renyi_grids"] = np.asarray(settings.renyi_grids, np.int32)
     attrs["settings_renyi_q"] = np.asarray(settings.renyi_q, float)
     attrs.update({f"counter_{k}": v for k, v in counters.items()})
+    attrs["stopped_early"] = int(stop is not None)
+    if stop is not None:
+        attrs["stopped_at_orbits"] = stop.orbits
+        attrs["stop_reason"] = stop.reason
     return xr.Dataset(data_vars=data, coords=coords, attrs=attrs)
 
 
@@ -424,13 +486,17 @@ def checkpoint_path(output: Path) -> Path:
     return output.with_name(output.name + CHECKPOINT_SUFFIX)
 
 
-def save_checkpoint(path: Path, sim: Simulation, sampler: Sampler, sample_index: int, identity: str) -> None:
+def save_checkpoint(
+    path: Path, sim: Simulation, sampler: Sampler, sample_index: int, identity: str, wall_seconds: float = 0.0
+) -> None:
+    """`wall_seconds`: the run's wall time so far, carried over so that a resumed run's file gives the whole."""
     state = sim.checkpoint()
     arrays: dict[str, Any] = {f"core/{k}": np.asarray(v) for k, v in state.items() if k != "counters"}
     arrays["core_counters"] = np.asarray(json.dumps(state["counters"]))
     arrays.update(sampler.to_arrays())
     arrays["sample_index"] = np.asarray(sample_index)
     arrays["identity"] = np.asarray(identity)
+    arrays["wall_seconds"] = np.asarray(wall_seconds)
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         with open(tmp, "wb") as f:
@@ -454,6 +520,7 @@ def load_checkpoint(path: Path, identity: str) -> tuple[dict[str, Any], dict[str
             core[key] = core[key].item()
     core["counters"] = json.loads(str(arrays.pop("core_counters")))
     rest = {k: v for k, v in arrays.items() if not k.startswith("core/")}
+    rest.setdefault("wall_seconds", np.asarray(0.0))  # absent from checkpoints of earlier versions
     return core, rest, int(rest.pop("sample_index"))
 
 
@@ -551,8 +618,10 @@ def run(
     discard = settings.discard_for(scene)
 
     first = 0
+    wall_before = 0.0  # a resumed run's time before its checkpoint
     if resume:
         core, arrays, first = load_checkpoint(ckpt, identity)
+        wall_before = float(arrays.pop("wall_seconds"))
         sim.restore(core)
         sampler.load_arrays(arrays)
     else:
@@ -560,6 +629,9 @@ def run(
         sampler.snapshot(sim)
     report = progress or (lambda orbits: None)
     report(sim.orbits)
+    watch = AccretionWatch(discard, settings.n_min) if settings.stop_when_accreted else None
+    per_watch = max(1, round(1.0 / settings.sample_every))  # the accretion is looked for every orbit
+    stop = None
     started = time.monotonic()
     try:
         for k in range(first + 1, n_samples + 1):
@@ -568,12 +640,18 @@ def run(
             sampler.sample(sim, discard)
             if k % per_snapshot == 0:
                 sampler.snapshot(sim)
+            if watch is not None and k % per_watch == 0 and k < n_samples:
+                seen = watch.confirmed(sampler.records)
+                if seen is not None:
+                    stop = EarlyStop(orbits_of(sim), seen)
+                    break
             if per_checkpoint and k % per_checkpoint == 0 and k < n_samples:
-                save_checkpoint(ckpt, sim, sampler, k, identity)
+                save_checkpoint(ckpt, sim, sampler, k, identity, wall_before + time.monotonic() - started)
             report(sim.orbits)
     except RuntimeError as err:  # the core's non-finite-state error
         raise RunError(str(err)) from err
-    dataset = build_dataset(sim, sampler, settings, wall_seconds=time.monotonic() - started)
+    wall = wall_before + time.monotonic() - started
+    dataset = build_dataset(sim, sampler, settings, wall_seconds=wall, stop=stop)
     write_atomic(dataset, out)
     ckpt.unlink(missing_ok=True)
     return out

@@ -22,6 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from .diagnostics import default_renyi_grid
+from .refine import Refinement
 from .run import RunSettings
 from .scene import Scene
 
@@ -68,11 +69,12 @@ def validate_config(config: Mapping[str, Any], schema_path: str | Path) -> dict[
     if errors:
         lines = []
         for err in errors:
-            # oneOf failures: the deepest sub-error is the one that says what is wrong (a_km: [10] is below the
-            # minimum, not "not an object"); it also names the key most precisely
+            # oneOf failures: the branch the value comes closest to says what is wrong (a_km: [10] is below the
+            # minimum, not "not an object"; {coarse} lacks a resolution, not a range's start), and its deepest
+            # error names the key most precisely
             leaf = err
             while leaf.context:
-                leaf = max(leaf.context, key=lambda e: (len(e.absolute_path), -len(e.message)))
+                leaf = _closest_branch(leaf.context)
             where = _key(leaf.absolute_path)
             description = leaf.schema.get("description", "") if isinstance(leaf.schema, dict) else ""
             if not description and isinstance(err.schema, dict):
@@ -83,6 +85,21 @@ def validate_config(config: Mapping[str, Any], schema_path: str | Path) -> dict[
             lines.append(line)
         raise ConfigError("invalid survey configuration:\n  " + "\n  ".join(lines))
     return _with_defaults(dict(config), schema, schema)
+
+
+def _closest_branch(errors: Any) -> Any:
+    """Of a oneOf's sub-errors, the deepest of the branch with no type mismatch at its root and the fewest
+    errors."""
+    branches: dict[Any, list[Any]] = {}
+    for e in errors:
+        branches.setdefault(e.relative_schema_path[0] if e.relative_schema_path else None, []).append(e)
+
+    def misfit(group: list[Any]) -> tuple[bool, int]:
+        wrong_type = any(e.validator == "type" and not e.relative_path for e in group)
+        return wrong_type, len(group)
+
+    best = min(branches.values(), key=misfit)
+    return max(best, key=lambda e: (len(e.absolute_path), -len(e.message)))
 
 
 def _with_defaults(data: dict[str, Any], schema: Mapping[str, Any], root: Mapping[str, Any]) -> dict[str, Any]:
@@ -123,6 +140,18 @@ def distances(spec: Any, where: str = "a_km") -> list[int]:
     return [int(a) for a in spec]
 
 
+def grid(spec: Any, where: str = "a_km") -> tuple[tuple[int, ...], Refinement | None]:
+    """A distances key: (the distances run first, the refinement or None). A fixed grid (a list or a range) is
+    run as it is; {coarse, resolution} runs its coarse grid, then refines it (ringsim.refine)."""
+    if isinstance(spec, Mapping) and "coarse" in spec:
+        coarse = tuple(distances(spec["coarse"], f"{where}.coarse"))
+        try:
+            return coarse, Refinement(tuple(sorted(coarse)), int(spec["resolution"]))
+        except ValueError as err:
+            raise ConfigError(f"config key '{where}': {err}") from err
+    return tuple(distances(spec, where)), None
+
+
 def label_of(value: Any) -> str:
     """The path label of a plain value exactly as the configuration writes it (400 -> '400', 0.001 -> '0.001')."""
     if isinstance(value, bool):
@@ -139,8 +168,9 @@ class Value:
     label: str
     overrides: dict[str, Any]
     run: dict[str, Any]
-    a_km: tuple[int, ...]
+    a_km: tuple[int, ...]  # the distances planned before any run (a refined value's coarse grid)
     q_H: float
+    refine: Refinement | None = None  # distances added where the accretion outcome changes
 
 
 # The planner's paper-mode cost model, single core: seconds per RK4 step, per particle-step (impacts) and per gravity
@@ -204,10 +234,21 @@ class Experiment:
     timeseries: tuple[str, ...]
 
     def points(self) -> Iterator[tuple[Value, int, int]]:
+        """The points of the values on a fixed grid (a refined value's come from its refinement's plans)."""
         for value in self.values:
-            for a_km in value.a_km:
-                for seed in range(1, self.seeds + 1):
-                    yield value, a_km, seed
+            if value.refine is None:
+                for a_km in value.a_km:
+                    for seed in range(1, self.seeds + 1):
+                        yield value, a_km, seed
+
+    def refined(self) -> list[Value]:
+        return [v for v in self.values if v.refine is not None]
+
+    def value(self, label: str) -> Value:
+        for v in self.values:
+            if v.label == label:
+                return v
+        raise KeyError(f"experiment {self.name} has no value {label!r}")
 
     def point_id(self, value: Value, a_km: int, seed: int) -> str:
         middle = f"/{self.dim}~{value.label}" if self.dim else ""
@@ -222,6 +263,10 @@ class Survey:
     experiments: dict[str, Experiment]
     runs: dict[str, Run] = field(default_factory=dict)  # run_id -> Run (distinct scenes only)
     sources: dict[str, str] = field(default_factory=dict)  # point id -> run_id that holds its data
+    # A refined value's runs at distances its plans add: the first point id prefix with its scene and settings
+    # ("standard", "friction/k_f~0.1") -> that scene (seed 1, its first distance) and settings
+    templates: dict[str, Run] = field(default_factory=dict)
+    template_of: dict[tuple[str, str], str] = field(default_factory=dict)  # (experiment, label) -> prefix
 
     @property
     def label(self) -> str:
@@ -235,9 +280,36 @@ class Survey:
         return sum(model_seconds(run.scene, run.settings.orbits) for run in self.runs.values())
 
     def run_files(self, experiment: str) -> list[str]:
-        """Every run file an experiment reads, in the order of its points."""
+        """The run files of an experiment's fixed-grid points, in their order."""
         exp = self.experiments[experiment]
         return [self.source(experiment, v, a, s).path for v, a, s in exp.points()]
+
+    def point_run(self, experiment: str, label: str, a_km: int, seed: int) -> Run:
+        """The run of any point of a refined value: the planned one where the plan has it, else one at the
+        value's template path (shared by every value with the same scene and settings)."""
+        exp = self.experiments[experiment]
+        value = exp.value(label)
+        planned = self.sources.get(exp.point_id(value, a_km, seed))
+        if planned is not None:
+            return self.runs[planned]
+        return self._from_template(self.template_of[(experiment, label)], a_km, seed)
+
+    def run_of(self, run_id: str) -> Run:
+        """The run a run id names: a planned one, or a refined value's at a distance its plans added. KeyError
+        for any other."""
+        if run_id in self.runs:
+            return self.runs[run_id]
+        prefix, _, tail = run_id.partition("/a_km~")
+        a_text, _, seed_text = tail.partition("/seed~")
+        if prefix not in self.templates or not a_text.isdigit() or not seed_text.isdigit():
+            raise KeyError(run_id)
+        return self._from_template(prefix, int(a_text), int(seed_text))
+
+    def _from_template(self, prefix: str, a_km: int, seed: int) -> Run:
+        template = self.templates[prefix]
+        scene = dataclasses.replace(template.scene, a_km=float(a_km), seed=seed)
+        scene.validate()
+        return Run(f"{prefix}/a_km~{a_km}/seed~{seed:02d}", scene, template.settings)
 
 
 def _settings(base: Mapping[str, Any], *layers: Mapping[str, Any], where: str, n: int, q_h: float) -> RunSettings:
@@ -258,22 +330,24 @@ def _settings(base: Mapping[str, Any], *layers: Mapping[str, Any], where: str, n
     return settings
 
 
-def _values(name: str, spec: Mapping[str, Any], top_a: tuple[int, ...]) -> tuple[Value, ...]:
-    exp_a = tuple(distances(spec["a_km"], f"experiments.{name}.a_km")) if "a_km" in spec else top_a
+def _values(name: str, spec: Mapping[str, Any], top_a: tuple[tuple[int, ...], Refinement | None]) -> tuple[Value, ...]:
+    exp_a = grid(spec["a_km"], f"experiments.{name}.a_km") if "a_km" in spec else top_a
     q_h = float(spec.get("q_H", DEFAULT_Q_H))
     if "values" not in spec:
-        return (Value("all", {}, {}, exp_a, q_h),)
+        return (Value("all", {}, {}, exp_a[0], q_h, exp_a[1]),)
     out = []
     for k, item in enumerate(spec["values"]):
         where = f"experiments.{name}.values[{k}]"
         if isinstance(item, Mapping):
+            a_km, refine = grid(item["a_km"], f"{where}.a_km") if "a_km" in item else exp_a
             out.append(
                 Value(
                     str(item["label"]),
                     dict(item.get("set", {})),
                     dict(item.get("run", {})),
-                    tuple(distances(item["a_km"], f"{where}.a_km")) if "a_km" in item else exp_a,
+                    a_km,
                     float(item.get("q_H", q_h)),
+                    refine,
                 )
             )
         else:
@@ -282,7 +356,7 @@ def _values(name: str, spec: Mapping[str, Any], top_a: tuple[int, ...]) -> tuple
                     f"config key '{where}' = {item!r}: a plain value needs 'experiments.{name}.parameter' "
                     "(the scene key it sets), or write the value as {label, set}"
                 )
-            out.append(Value(label_of(item), {spec["parameter"]: item}, {}, exp_a, q_h))
+            out.append(Value(label_of(item), {spec["parameter"]: item}, {}, exp_a[0], q_h, exp_a[1]))
     labels = [v.label for v in out]
     if len(set(labels)) != len(labels):
         raise ConfigError(f"config key 'experiments.{name}.values': labels {labels} repeat: each value needs its own")
@@ -328,9 +402,10 @@ def plan(config: Mapping[str, Any]) -> Survey:
         standard = base.with_values(cfg["scene"])
     except ValueError as err:
         raise ConfigError(f"config key 'scene': {err}") from err
-    top_a = tuple(distances(cfg["a_km"]))
+    top_a = grid(cfg["a_km"])
     experiments: dict[str, Experiment] = {}
     survey = Survey(cfg, experiments)
+    templates: dict[str, str] = {}  # value identity -> template prefix
     by_identity: dict[tuple[str, int, int], str] = {}
     order = ["standard"] + [name for name in cfg["experiments"] if name != "standard"]
     for name in order:
@@ -361,6 +436,8 @@ def plan(config: Mapping[str, Any]) -> Survey:
             # The identity of a run is its value's scene and settings plus (a_km, seed); validity does not depend
             # on the distance, and depends on the seed only through drawn radii (L, D_clump of a size distribution).
             value_identity = _identity(scene, settings)
+            if value.refine is not None:
+                _add_template(survey, templates, value_identity, exp, value, scene, settings)
             seed_matters = scene.sizes.law != "identical"
             for a_km, seed in ((a, s) for a in value.a_km for s in range(1, exp.seeds + 1)):
                 run_scene = dataclasses.replace(scene, a_km=float(a_km), seed=seed)
@@ -381,6 +458,29 @@ def plan(config: Mapping[str, Any]) -> Survey:
                     )
                 survey.sources[run.run_id] = by_identity[identity]
     return survey
+
+
+def _add_template(
+    survey: Survey,
+    templates: dict[str, str],
+    identity: str,
+    exp: Experiment,
+    value: Value,
+    scene: Scene,
+    settings: RunSettings,
+) -> None:
+    """Registers a refined value's template: the first value with its scene and settings names the path of the
+    runs its plans add; a later one with the same identity shares them (and its Renyi grids and exponents)."""
+    prefix = templates.get(identity)
+    if prefix is None:
+        prefix = exp.point_id(value, 0, 0).partition("/a_km~")[0]
+        templates[identity] = prefix
+        first = dataclasses.replace(scene, a_km=float(value.a_km[0]), seed=1)
+        survey.templates[prefix] = Run(prefix, first, settings)
+    else:
+        shared = survey.templates[prefix]
+        survey.templates[prefix] = dataclasses.replace(shared, settings=_with_renyi(shared.settings, settings))
+    survey.template_of[(exp.name, value.label)] = prefix
 
 
 def load(config_path: str | Path, schema_path: str | Path) -> Survey:
@@ -421,6 +521,8 @@ def experiment_json(survey: Survey, name: str) -> str:
             "timeseries": list(exp.timeseries),
             "values": [{"label": v.label, "set": v.overrides, "q_H": v.q_H, "a_km": list(v.a_km)} for v in exp.values],
             "points": [[v.label, a, s] for v, a, s in exp.points()],
+            "refined": [v.label for v in exp.refined()],
+            "seeds": exp.seeds,
         },
         sort_keys=True,
     )

@@ -3,6 +3,7 @@
 
 import json
 import os
+from pathlib import Path
 
 EXPERIMENTS = list(SURVEY.experiments)
 TABLES = ["table1", "table2", "table3", "table4"]
@@ -30,6 +31,11 @@ FIGURE_EXPERIMENTS = {
     "fig12": ["aggregates"],
     "fig13": ["gravity_method"],
 }
+# A Table 2 survey's per-run onset summaries (rule onsets): the standard row and Table 2's experiments.
+ONSET_EXPERIMENTS = [name for name in ["standard", *TABLE_EXPERIMENTS["table2"]] if name in SURVEY.experiments]
+# The per-run summaries of the Table 2 survey at paper fidelity, committed under reports/table2/ (the report's
+# paper-fidelity rows); the standard row's figure needs standard.csv.
+FIDELITY_SUMMARIES = sorted(p.name for p in Path(workflow.basedir, "..", "reports", "table2").glob("*.csv"))
 # Figures drawn from particle snapshots read the run files themselves.
 FIGURE_RUNS = {"fig01": "snapshots", "fig02": "snapshots", "fig05": "snapshots", "fig12": "aggregates"}
 
@@ -43,7 +49,7 @@ wildcard_constraints:
 
 def run_of(wildcards):
     try:
-        return SURVEY.runs[wildcards.run_id]
+        return SURVEY.run_of(wildcards.run_id)
     except KeyError:
         raise ValueError(f"results/runs/{wildcards.run_id}.nc is not a run of this survey's configuration")
 
@@ -59,7 +65,56 @@ def run_params(wildcards):
 
 
 def experiment_runs(wildcards):
+    """The run files of the experiment's fixed-grid values (a refined value's are listed by its final.json)."""
     return SURVEY.run_files(wildcards.experiment)
+
+
+def experiment_plans(wildcards):
+    """The final run list of each refined value of the experiment (rule refined)."""
+    exp = SURVEY.experiments[wildcards.experiment]
+    return [f"results/refine/{exp.name}/{v.label}/final.json" for v in exp.refined()]
+
+
+def final_round(experiment, label):
+    return SURVEY.experiments[experiment].value(label).refine.rounds
+
+
+def refine_plan(experiment, label, round_):
+    """The plan file of a refinement round; asking for it makes Snakemake run the rounds before it."""
+    return checkpoints.refine.get(experiment=experiment, value=label, round=str(round_)).output[0]
+
+
+def refined_distances(experiment, label, round_):
+    """The distances of a refined value after `round_` rounds (0: its coarse grid)."""
+    value = SURVEY.experiments[experiment].value(label)
+    if round_ == 0:
+        return list(value.a_km)
+    with open(refine_plan(experiment, label, round_), encoding="utf-8") as f:
+        return json.load(f)["distances"]
+
+
+def refined_run_files(experiment, label, round_):
+    exp = SURVEY.experiments[experiment]
+    return [
+        SURVEY.point_run(experiment, label, a, seed).path
+        for a in refined_distances(experiment, label, round_)
+        for seed in range(1, exp.seeds + 1)
+    ]
+
+
+def refinement_json(experiment, label, round_):
+    value = SURVEY.experiments[experiment].value(label)
+    return json.dumps(
+        {
+            "experiment": experiment,
+            "value": label,
+            "round": round_,
+            "rounds": value.refine.rounds,
+            "seeds": SURVEY.experiments[experiment].seeds,
+            "coarse": list(value.refine.coarse),
+            "resolution": value.refine.resolution,
+        }
+    )
 
 
 def analyses(names):

@@ -3,7 +3,8 @@
 
 rule gather:
     input:
-        experiment_runs,
+        runs=experiment_runs,
+        plans=experiment_plans,
     output:
         "results/datasets/{experiment}.nc",
     log:

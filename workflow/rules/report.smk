@@ -13,9 +13,13 @@ rule report:
         accuracy_figure="results/figures/accuracy_cost.png",
         runs=[run.path for run in SURVEY.runs.values()],
         captions=[
-            workflow.source_path(f"../../reports/captions/{item}.md") for item in TABLES + FIGURES + ["accuracy_cost"]
+            workflow.source_path(f"../../reports/captions/{item}.md")
+            for item in TABLES + FIGURES + ["accuracy_cost", "onset_fraction"]
         ],
         template=workflow.source_path("../../reports/template.html"),
+        fidelity=[workflow.source_path(f"../../reports/table2/{name}") for name in FIDELITY_SUMMARIES],
+        onset_figure="results/figures/onset_fraction.png",
+        reference_table2=workflow.source_path("../../reports/reference/table2.csv"),
     output:
         "results/report.html",
     log:

@@ -2,7 +2,8 @@
 
 Outside Snakemake:
     python workflow/scripts/gather.py --config config/config.yaml --experiment friction -o friction.nc
-reads the run files the configuration names under results/runs/ (run them first).
+reads the run files the configuration names under results/runs/ (run them first); an experiment with refined
+distances also needs --plans results/refine/<experiment>/<value>/final.json for each refined value.
 """
 
 import argparse
@@ -20,6 +21,17 @@ from ringsim import analysis  # noqa: E402
 from ringsim.survey import experiment_json, survey_info  # noqa: E402
 
 
+def with_refined(files: list[str], experiment: dict, plans: list[str]) -> tuple[list[str], dict]:
+    """The fixed-grid run files and points followed by each refined value's, from its final.json (rule refined)."""
+    points = list(experiment["points"])
+    files = list(files)
+    for path in plans:
+        for label, a_km, seed, run_file in json.loads(Path(path).read_text(encoding="utf-8"))["points"]:
+            points.append([label, a_km, seed])
+            files.append(run_file)
+    return files, {**experiment, "points": points}
+
+
 def gather(files: list[str], experiment: dict, survey: dict, output: str, log: str | None) -> None:
     with logged(log) as logger:
         logger.info("gathering %d run files of experiment %s", len(files), experiment["name"])
@@ -31,17 +43,21 @@ def gather(files: list[str], experiment: dict, survey: dict, output: str, log: s
 def main() -> None:
     sm = _sm
     if sm is not None:
-        gather(list(sm.input), json.loads(sm.params.experiment), json.loads(sm.params.survey), sm.output[0], sm.log[0])
+        files, experiment = with_refined(list(sm.input.runs), json.loads(sm.params.experiment), list(sm.input.plans))
+        gather(files, experiment, json.loads(sm.params.survey), sm.output[0], sm.log[0])
         return
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--config", default="config/config.yaml")
     parser.add_argument("--experiment", required=True)
     parser.add_argument("-o", "--output", required=True)
+    parser.add_argument("--plans", nargs="*", default=[], help="each refined value's final.json (rule refined)")
     args = parser.parse_args()
     survey = plan_from_config(args.config)
     exp = survey.experiments[args.experiment]
-    files = survey.run_files(exp.name)
-    gather(files, json.loads(experiment_json(survey, exp.name)), survey_info(survey), args.output, None)
+    files, experiment = with_refined(
+        survey.run_files(exp.name), json.loads(experiment_json(survey, exp.name)), args.plans
+    )
+    gather(files, experiment, survey_info(survey), args.output, None)
 
 
 if __name__ == "__main__":

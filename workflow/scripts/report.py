@@ -2,8 +2,9 @@
 every table (results/tables/tableN.html) and figure (results/figures/figNN.png), its caption
 (reports/captions/), the paper comparison, the runs and CPU-hours each item rests on, what each effect costs
 (results/bench/effects.json, from `ringsim bench --json`), accuracy against cost (results/bench/accuracy_cost.json
-from `ringsim bench --study accuracy --json`, and its figure results/figures/accuracy_cost.png), and the
-configuration and provenance of the survey.
+from `ringsim bench --study accuracy --json`, and its figure results/figures/accuracy_cost.png), Table 2 at the
+paper's fidelity from the summaries committed under reports/table2/ (with results/figures/onset_fraction.png),
+and the configuration and provenance of the survey.
 The page is reports/template.html with its $placeholders filled in.
 
 Outside Snakemake, in a folder whose results/ holds a finished survey (the experiments of each item are those of
@@ -286,6 +287,103 @@ def figure_section(
         f"<figcaption>{text}</figcaption>\n</figure>\n{survey.rests_on(experiments, label, reduced)}\n</section>"
     )
     return heading, body
+
+
+FIDELITY_HEADING = "Table 2 at the paper's fidelity"
+
+
+def _km_with_interval(value: float, lo: float, hi: float) -> str:
+    if not math.isfinite(value):
+        return "<em>none within the distances run</em>"
+
+    def bound(x: float) -> str:
+        return f"{x:,.0f}" if math.isfinite(x) else "beyond the grid"
+
+    return f"{value:,.0f}<br><small>[{bound(lo)}, {bound(hi)}]</small>"
+
+
+def fidelity_section(
+    summaries: Sequence[str],
+    png: Path,
+    reference_csv: Path,
+    analyses: Sequence[str],
+    captions_dir: Path,
+    label: str,
+    bootstrap: Mapping[str, Any],
+) -> tuple[str, str]:
+    """The committed per-run summaries of the Table 2 survey at the paper's fidelity (reports/table2/, ringsim
+    .onsets): each row's accretion distances with bootstrap intervals beside the paper's and this survey's, the
+    runs, core-hours and machine, and the fraction of seeds that accrete (onset_fraction.png)."""
+    import csv
+
+    import xarray as xr
+
+    from ringsim import onsets
+
+    title, text = caption(captions_dir, "onset_fraction")
+    with open(reference_csv, encoding="utf-8", newline="") as f:
+        paper = {(r["experiment"], r["value"]): r for r in csv.DictReader(f)}
+    this_survey: dict[str, Any] = {}
+    for path in analyses:
+        with xr.open_dataset(path) as ds:
+            if ds.attrs.get("experiment") == "standard":
+                this_survey = {k: float(ds[k].values[0]) for k in ds.data_vars if k.endswith("_km")}
+    samples, conf, seed = int(bootstrap.get("samples", 1000)), float(bootstrap.get("confidence", 0.68)), 1
+    rows = []
+    for path in summaries:
+        table = onsets.read_csv(path)
+        prov = table.provenance
+        for experiment, value in table.values():
+            runs = table.select(experiment, value)
+            d = onsets.distances(runs, samples, conf, int(bootstrap.get("seed", seed)))
+            key = ("restitution", "bridges") if experiment == "standard" else (experiment, value)
+            ref = paper.get(key, {})
+            cells = [f'<td class="label">{esc(experiment if value == "all" else f"{experiment} {value}")}</td>']
+            for kind in ("begins", "continuous"):
+                lo, hi = d.get(f"{kind}_lo", math.nan), d.get(f"{kind}_hi", math.nan)
+                cells.append(f'<td class="num">{_km_with_interval(d[kind], lo, hi)}</td>')
+                paper_km = _num(ref, f"{kind}_km")
+                cells.append(f'<td class="num">{f"{paper_km:,.0f}" if math.isfinite(paper_km) else ""}</td>')
+                if experiment == "standard" and this_survey:
+                    ours = this_survey.get(f"{kind}_km", math.nan)
+                    lo, hi = this_survey.get(f"{kind}_lo_km", math.nan), this_survey.get(f"{kind}_hi_km", math.nan)
+                    cells.append(f'<td class="num">{_km_with_interval(ours, lo, hi)}</td>')
+                else:
+                    cells.append('<td class="num"></td>')
+            a_km = sorted({r["a_km"] for r in runs})
+            seeds = sorted({r["seed"] for r in runs})
+            stopped = sum(r["stopped_early"] for r in runs)
+            cells.append(
+                f'<td class="num">{len(runs)}<br><small>{len(a_km)} distances × ≤ {len(seeds)} seeds</small></td>'
+            )
+            cells.append(f'<td class="num">{stopped}</td>')
+            cells.append(f'<td class="num">{sig(sum(r["wall_seconds"] for r in runs) / 3600)}</td>')
+            status = prov.get("status", "complete")
+            cells.append(
+                f"<td><small>{esc(prov.get('cpu', ''))}; ringsim {esc(prov.get('ringsim_version', ''))} "
+                f"{esc(prov.get('git_commit', ''))}; {esc(prov.get('written', ''))}; {esc(status)}</small></td>"
+            )
+            rows.append("<tr>" + "".join(cells) + "</tr>")
+    head = (
+        '<table class="ringsim-table distances" id="table2-fidelity"><thead><tr><th rowspan="2">Row</th>'
+        '<th colspan="3">Accretion begins [km]</th><th colspan="3">Continuous accretion [km]</th>'
+        '<th rowspan="2">Runs</th><th rowspan="2">Stopped at accretion</th><th rowspan="2">Core-hours</th>'
+        '<th rowspan="2">Machine, software, written</th></tr><tr>'
+        + f"<th>paper fidelity</th><th>paper</th><th>{esc(label)}</th>" * 2
+        + "</tr></thead><tbody>"
+    )
+    table_html = head + "\n".join(rows) + "</tbody></table>"
+    data = png.read_bytes()
+    uri = "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+    body = (
+        f'<section class="item" id="table2_fidelity">\n<h3>{FIDELITY_HEADING}</h3>\n<div class="scroll">\n'
+        f'{table_html}\n</div>\n<p class="note">In brackets the {conf:.0%} bootstrap interval over seeds. '
+        "The paper-fidelity rows come from the per-run summaries committed under reports/table2/ (config/table2.yaml, "
+        "docs/table2.md), not from this survey's runs.</p>\n"
+        f'<figure>\n<img src="{uri}" alt="{esc(title)}">\n'
+        f"<figcaption><strong>{esc(title)}.</strong> {text}</figcaption>\n</figure>\n</section>"
+    )
+    return FIDELITY_HEADING, body
 
 
 def bench_section(bench_path: Path, label: str) -> str:
@@ -724,6 +822,9 @@ def write_report(
     run_files: Sequence[str] = (),
     accuracy: str | None = None,
     accuracy_figure: str | None = None,
+    fidelity: Sequence[str] = (),
+    onset_figure: str | None = None,
+    reference_csv: str | None = None,
 ) -> None:
     with logged(log) as logger:
         captions_dir = first_existing([*captions_dirs, REPO / "reports" / "captions"], "fig01.md", "captions")
@@ -789,6 +890,20 @@ def write_report(
             )
             parts.append(html_text)
             entries.append((table, heading))
+        if fidelity:
+            if not onset_figure:
+                raise FileNotFoundError("the paper-fidelity section needs its figure (onset_fraction.png)")
+            heading, html_text = fidelity_section(
+                fidelity,
+                Path(onset_figure),
+                Path(reference_csv or REPO / "reports" / "reference" / "table2.csv"),
+                analyses,
+                captions_dir,
+                label,
+                info.get("bootstrap", {}),
+            )
+            parts.append(html_text)
+            entries.append(("table2_fidelity", heading))
         parts.append("</section>")
         body.append("\n".join(parts))
         contents.append(("tables", "Tables", entries))
@@ -891,6 +1006,9 @@ def main() -> None:
             list(sm.input.runs),
             sm.input.accuracy,
             sm.input.accuracy_figure,
+            list(sm.input.fidelity),
+            sm.input.onset_figure,
+            sm.input.reference_table2,
         )
         return
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -932,6 +1050,8 @@ def main() -> None:
         [str(results.parent / run.path) for run in plan.runs.values()],
         args.accuracy or str(results / "bench" / "accuracy_cost.json"),
         args.accuracy_figure or str(figures_dir / "accuracy_cost.png"),
+        sorted(str(p) for p in (REPO / "reports" / "table2").glob("*.csv")),
+        str(figures_dir / "onset_fraction.png"),
     )
 
 
