@@ -8,13 +8,14 @@
 # - distances are refined only where the outcome changes (a_km: coarse + resolution, ringsim.refine): a coarse
 #   grid every 8000 km, then bisection of every bracket where "some seed accretes" or "every seed accretes"
 #   changes, in 3 rounds, to 1000 km.
-# Fast stepping (the default) has been shown equal to paper stepping in its accretion outcomes at 140 000 and
-# 146 000 km (ringsim validate-fast, docs/performance.md); every other setting is the paper's.
+# Fast stepping has been shown to give paper stepping's accretion outcomes for the standard case only (ringsim
+# validate-fast at 140 000 and 146 000 km, README "What it costs"): the standard case runs fast, every other row in
+# the paper's own stepping until it is validated too. Every other setting is the paper's.
 survey: table2
 label: Table 2 at paper fidelity
 reduced: ""
 seeds: 20
-scene: {}                    # the paper's standard scene (Scene.standard())
+scene: {stepping: paper}     # the paper's standard scene (Scene.standard()) in the paper's stepping
 run:
   orbits: 50
   discard: null              # 10 orbits (16 for tau <= 0.1)
@@ -28,18 +29,19 @@ steady_state: {a_km: 130000}
 experiments:
   standard:
     description: the standard case (Bridges eps_n(v_n), no friction, identical 1 m particles, tau = 0.25)
+    set: {stepping: fast}    # validated; the standard value of each experiment below shares these runs
   restitution:
     description: constant coefficients of restitution against the Bridges et al. law
     dim: eps_n
     values:
       - {label: "0.1", set: {impacts.restitution: constant, impacts.eps_n: 0.1}}
       - {label: "0.5", set: {impacts.restitution: constant, impacts.eps_n: 0.5}}
-      - {label: bridges, set: {impacts.restitution: bridges}}
+      - {label: bridges, set: {impacts.restitution: bridges, stepping: fast}}
   friction:
     description: surface friction with particle spins
     dim: k_f
     values:
-      - {label: "0", set: {friction.enabled: false}}
+      - {label: "0", set: {friction.enabled: false, stepping: fast}}
       - {label: "0.01", set: {friction.enabled: true, friction.k_f: 0.01}}
       - {label: "0.05", set: {friction.enabled: true, friction.k_f: 0.05}}
       - {label: "0.1", set: {friction.enabled: true, friction.k_f: 0.1}}
@@ -48,7 +50,7 @@ experiments:
     description: identical 1 m particles against the power law dN/dr ~ r^-3 on 0.5-5 m (eq. 22)
     dim: sizes
     values:
-      - {label: identical, set: {}}
+      - {label: identical, set: {stepping: fast}}
       - label: power_law
         set: {sizes.law: power_law, sizes.r_min: 0.5, sizes.r_max: 5.0, sizes.q: 3.0, gravity.r_grav: 35.0}
         a_km: {coarse: {start: 110000, stop: 150000, step: 8000}, resolution: 1000}
@@ -58,7 +60,7 @@ experiments:
     values:
       - {label: "0.05", set: {tau: 0.05}, q_H: 2.0, run: {orbits: 1000}}
       - {label: "0.1", set: {tau: 0.1}, q_H: 3.5, run: {orbits: 1000}}
-      - {label: "0.25", set: {tau: 0.25}, q_H: 5.0}
+      - {label: "0.25", set: {tau: 0.25, stepping: fast}, q_H: 5.0}
       - {label: "0.5", set: {tau: 0.5, gravity.r_grav: 25.0}, q_H: 8.0}
       - {label: "0.75", set: {tau: 0.75, gravity.r_grav: 21.0}, q_H: 13.0}
     timeseries: [H_q]

@@ -166,3 +166,20 @@ def test_row_plans_of_config_table2() -> None:
     shared = {name for name, r in rows.items() if r["shares_runs_of"] == "standard"}
     assert shared == {"restitution bridges", "friction 0", "optical_depth 0.25"}
     assert rows["optical_depth 0.05"]["cost_scale"] > 10  # 1000 orbits in a wider, emptier box
+
+
+def test_fixed_grid_cost_estimate_from_measured_runs() -> None:
+    """Each fixed distance costs its seeds at the nearest measured distance's mean: 130 000 km (two 50-orbit runs of
+    40 and 60 s) and 150 000 km (one run stopped at 12.5 orbits after 50 s: 200 s extrapolated to 50 orbits, or a
+    measured full-length accreting run's 900 s); a grid of 125, 130, 140, 145 and 150 000 km with 20 seeds."""
+    from ringsim.onsets import fixed_grid_core_hours
+
+    runs = [
+        {"a_km": 130_000, "wall_seconds": 40.0, "orbits": 50.0, "stopped_early": 0},
+        {"a_km": 130_000, "wall_seconds": 60.0, "orbits": 50.0, "stopped_early": 0},
+        {"a_km": 150_000, "wall_seconds": 50.0, "orbits": 12.5, "stopped_early": 1},
+    ]
+    grid = [125_000, 130_000, 140_000, 145_000, 150_000]  # 140 000: equidistant, the nearer lower one
+    assert fixed_grid_core_hours(runs, grid, 20, 50.0) == pytest.approx(20 * (50 * 3 + 200 * 2) / 3600, rel=1e-12)
+    with_full = fixed_grid_core_hours(runs, grid, 20, 50.0, accreting_run_seconds=900.0)
+    assert with_full == pytest.approx(20 * (50 * 3 + 900 * 2) / 3600, rel=1e-12)

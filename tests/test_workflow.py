@@ -409,7 +409,8 @@ def test_smoke_figures_are_not_blank(smoke_results: Path) -> None:
 
 def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
     page = (smoke_results / "report.html").read_text(encoding="utf-8")
-    assert len(re.findall(r'<img\b[^>]*\bsrc="data:image/png;base64,', page)) == 14  # Figs. 1-13, accuracy-cost
+    # Figs. 1-13, accuracy against cost, the fraction of seeds that accrete
+    assert len(re.findall(r'<img\b[^>]*\bsrc="data:image/png;base64,', page)) == 15
     for figure in [*FIGURES, "accuracy_cost"]:
         data = base64.b64encode((smoke_results / "figures" / f"{figure}.png").read_bytes()).decode("ascii")
         assert f'src="data:image/png;base64,{data}"' in page, f"{figure} is not the embedded image"
@@ -419,6 +420,16 @@ def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
         assert fragment in page, f"{table} is not in the report"
         assert f'id="{table}"' in page
     assert page.count("<table") >= 4
+    # Table 2 at the paper's fidelity: the committed summary's standard row beside the paper's and this survey's
+    fidelity = page[page.index('id="table2_fidelity"') : page.index('<section id="figures">')]
+    data = base64.b64encode((smoke_results / "figures" / "onset_fraction.png").read_bytes()).decode("ascii")
+    assert f'src="data:image/png;base64,{data}"' in fidelity
+    committed = onsets.read_csv(ROOT / "reports" / "table2" / "standard.csv")
+    assert f'<td class="num">{len(committed.runs)}<br>' in fidelity
+    assert "137,000" in fidelity and "146,000" in fidelity and "<th>smoke survey</th>" in fidelity
+    assert committed.provenance["cpu"] in fidelity
+    smoke_onsets = onsets.read_csv(smoke_results / "onsets" / "standard.csv")
+    assert len(smoke_onsets.runs) == len(SMOKE["a_km"]) * SMOKE["seeds"]
     # The accuracy-versus-cost section: the study's table (a row per knob value, the paper survey's core-hours) and
     # the accretion outcome of the survey's own knob experiments (a row per value of each, in the study's order)
     assert 'id="accuracy"' in page and "Accuracy versus cost" in page

@@ -242,6 +242,59 @@ def refine_plan(args: argparse.Namespace) -> int:
             f"core-hours from {args.measured}'s mean cost per run scaled to each row by the planner's cost model: "
             "an estimate (a row's outcomes change its cost)"
         )
+        standard = next((r for r in rows if r["row"] == "standard"), None)
+        runs = measured.select("standard", "all")
+        if standard is not None and runs:
+            value = fixed.experiments["standard"].value("all")
+            grid = value.a_km
+            orbits = fixed.source("standard", value, grid[0], 1).settings.orbits
+            seeds = fixed.experiments["standard"].seeds
+            done = sum(r["wall_seconds"] for r in runs) / 3600
+            print(
+                f"standard row measured: {len(runs)} runs, {done:.2f} core-hours; the fixed grid of {args.fixed} "
+                f"({len(grid)} distances x {seeds} seeds, full {orbits:g}-orbit runs) estimated from them:"
+            )
+            low = onsets.fixed_grid_core_hours(runs, grid, seeds, orbits)
+            print(
+                f"  stopped runs extrapolated to {orbits:g} orbits (errs low): {low:.1f} core-hours ({low / done:.1f}x)"
+            )
+            if args.full_run:
+                import xarray as xr
+
+                with xr.open_dataset(args.full_run) as ds:
+                    full, ran = float(ds.attrs["wall_seconds"]), float(ds["time"].values[-1])
+                if ran < orbits:
+                    raise ValueError(f"--full-run {args.full_run} ran {ran:g} orbits, not the fixed grid's {orbits:g}")
+                est = onsets.fixed_grid_core_hours(runs, grid, seeds, orbits, full)
+                print(
+                    f"  each accreting run at {args.full_run}'s {full:.0f} s: {est:.1f} core-hours ({est / done:.1f}x)"
+                )
+    return 0
+
+
+def onsets_command(args: argparse.Namespace) -> int:
+    """A committed onset table's accretion distances, fractions per distance and cost (ringsim.onsets)."""
+    from . import onsets
+
+    table = onsets.read_csv(args.file)
+    print(" · ".join(f"{k}: {v}" for k, v in table.provenance.items()))
+    for experiment, value in table.values():
+        runs = table.select(experiment, value)
+        d = onsets.distances(runs, args.samples, args.confidence, args.seed)
+        print(f"{experiment} {value}: {len(runs)} runs, {sum(r['wall_seconds'] for r in runs) / 3600:.2f} core-hours")
+        for kind in ("begins", "continuous"):
+            lo, hi = d.get(f"{kind}_lo", float("nan")), d.get(f"{kind}_hi", float("nan"))
+            print(f"  {kind:10s} {d[kind]:9,.0f} km  [{lo:,.0f}, {hi:,.0f}] ({args.confidence:.0%} bootstrap)")
+        print(
+            f"  {'a_km':>8s} {'seeds':>5s} {'accrete':>7s} {'fraction':>8s}  Wilson {args.confidence:.0%}  T_acc median"
+        )
+        for f in onsets.fractions(runs, args.confidence):
+            t_acc = sorted(r["T_acc"] for r in runs if r["a_km"] == f["a_km"] and r["accreted"])
+            median = f"{t_acc[len(t_acc) // 2]:.1f}" if t_acc else "-"
+            print(
+                f"  {f['a_km']:8d} {f['seeds']:5d} {f['accreting']:7d} {f['fraction']:8.2f}  "
+                f"[{f['lo']:.2f}, {f['hi']:.2f}]  {median}"
+            )
     return 0
 
 
@@ -321,7 +374,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     rp.add_argument("--schema", help="the configurations' schema (default: schema.yaml beside --config)")
     rp.add_argument("--reference", help="the paper's Table 2 (default reports/reference/table2.csv)")
     rp.add_argument("--measured", help="an onset table (reports/table2/standard.csv) for core-hour estimates")
+    rp.add_argument(
+        "--full-run", help="with --measured: a full-length accreting run file, the fixed grid's cost of one"
+    )
     rp.set_defaults(run=refine_plan)
+    on = sub.add_parser("onsets", help="accretion distances and fractions of a per-run onset table (reports/table2/)")
+    on.add_argument("file", help="an onset table, e.g. reports/table2/standard.csv")
+    on.add_argument("--confidence", type=float, default=0.68, help="of the intervals (default 0.68)")
+    on.add_argument("--samples", type=int, default=2000, help="bootstrap resamples (default 2000)")
+    on.add_argument("--seed", type=int, default=1, help="of the bootstrap (default 1)")
+    on.set_defaults(run=onsets_command)
     v = sub.add_parser(
         "validate-fast",
         help="fast against paper mode over seeds: observables (Welch's t-test) and accretion counts",

@@ -208,3 +208,30 @@ def fractions(runs: Sequence[dict[str, Any]], confidence: float) -> list[dict[st
         lo, hi = wilson_interval(k, n, confidence)
         out.append({"a_km": a, "seeds": n, "accreting": k, "fraction": k / n, "lo": lo, "hi": hi})
     return out
+
+
+def fixed_grid_core_hours(
+    runs: Sequence[dict[str, Any]],
+    grid: Sequence[int],
+    seeds: int,
+    orbits: float,
+    accreting_run_seconds: float = math.nan,
+) -> float:
+    """An estimate of what the same row costs on a fixed grid of full-length runs: each grid distance costs `seeds`
+    runs at the mean cost of the measured runs at the nearest distance run. A run that stopped at its accretion
+    costs `accreting_run_seconds` (a full-length accreting run, measured) where given; else its wall × orbits / the
+    orbits it ran, which errs low: an aggregated layer's orbits cost several times an early one's."""
+    by_a: dict[int, list[float]] = {}
+    for r in runs:
+        full = float(r["wall_seconds"]) * orbits / float(r["orbits"])
+        if r["stopped_early"] and math.isfinite(accreting_run_seconds):
+            full = accreting_run_seconds
+        by_a.setdefault(int(r["a_km"]), []).append(full)
+    measured = sorted(by_a)
+    if not measured:
+        return math.nan
+    total = 0.0
+    for a in grid:
+        nearest = min(measured, key=lambda m: (abs(m - a), m))
+        total += seeds * sum(by_a[nearest]) / len(by_a[nearest])
+    return total / 3600.0

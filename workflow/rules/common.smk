@@ -31,7 +31,7 @@ FIGURE_EXPERIMENTS = {
     "fig12": ["aggregates"],
     "fig13": ["gravity_method"],
 }
-# A Table 2 survey's per-run onset summaries (rule onsets): the standard row and Table 2's experiments.
+# The experiments whose per-run onsets a Table 2 survey summarises (results/onsets/), standard first.
 ONSET_EXPERIMENTS = [name for name in ["standard", *TABLE_EXPERIMENTS["table2"]] if name in SURVEY.experiments]
 # The per-run summaries of the Table 2 survey at paper fidelity, committed under reports/table2/ (the report's
 # paper-fidelity rows); the standard row's figure needs standard.csv.
