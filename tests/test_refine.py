@@ -183,3 +183,39 @@ def test_fixed_grid_cost_estimate_from_measured_runs() -> None:
     assert fixed_grid_core_hours(runs, grid, 20, 50.0) == pytest.approx(20 * (50 * 3 + 200 * 2) / 3600, rel=1e-12)
     with_full = fixed_grid_core_hours(runs, grid, 20, 50.0, accreting_run_seconds=900.0)
     assert with_full == pytest.approx(20 * (50 * 3 + 900 * 2) / 3600, rel=1e-12)
+
+
+def test_onset_tables_round_trip_and_refuse_damage(tmp_path) -> None:
+    """An onset table read back equals what was written (inf kept); a damaged one is refused naming the file and
+    the row; `ringsim onsets` prints the distances and the fraction per distance."""
+    import subprocess
+    import sys
+
+    from ringsim import onsets
+
+    runs = [
+        {"experiment": "standard", "value": "all", "a_km": a, "seed": s, "accreted": int(a >= 140_000),
+         "T_acc": 12.5 if a >= 140_000 else math.inf, "N_acc": 30.0 if a >= 140_000 else math.inf,
+         "orbits": 14.0 if a >= 140_000 else 50.0, "stopped_early": int(a >= 140_000), "wall_seconds": 40.0}
+        for a in (130_000, 140_000) for s in (1, 2)
+    ]  # fmt: skip
+    path = tmp_path / "standard.csv"
+    onsets.write_csv(onsets.OnsetTable(runs, {"survey": "test", "status": "complete"}), path)
+    back = onsets.read_csv(path)
+    assert back.runs == runs and back.provenance == {"survey": "test", "status": "complete"}
+    assert back.core_hours == pytest.approx(160 / 3600)
+    d = onsets.distances(back.runs, 200, 0.68, 1)
+    assert (d["begins"], d["continuous"]) == (140_000.0, 140_000.0)
+    assert [f["fraction"] for f in onsets.fractions(back.runs, 0.68)] == [0.0, 1.0]
+    out = subprocess.run(
+        [sys.executable, "-m", "ringsim", "onsets", str(path)], capture_output=True, text=True, check=False
+    )
+    assert out.returncode == 0 and "begins       140,000 km" in out.stdout and "  140000     2       2" in out.stdout
+    damaged = tmp_path / "damaged.csv"
+    damaged.write_text(path.read_text(encoding="utf-8").replace(",12.5,", ",soon,", 1), encoding="utf-8")
+    with pytest.raises(ValueError, match=r"damaged.csv: data row 3 is not a valid onset row"):
+        onsets.read_csv(damaged)
+    bad = subprocess.run(
+        [sys.executable, "-m", "ringsim", "onsets", str(damaged)], capture_output=True, text=True, check=False
+    )
+    assert bad.returncode == 2 and "damaged.csv: data row 3" in bad.stderr and "Traceback" not in bad.stderr

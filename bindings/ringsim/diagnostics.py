@@ -649,21 +649,21 @@ def clump_survival(
     return survival, end
 
 
-def first_aggregate_from(
-    labels: npt.ArrayLike, times: npt.ArrayLike, start: int, n_min: int = 20, survival: float = 2.0
+def first_lasting_clump(
+    labels: npt.ArrayLike, times: npt.ArrayLike, n_min: int = 20, survival: float = 2.0
 ) -> tuple[int | None, int]:
-    """The first sample k >= `start` whose clump keeps its members `survival` orbits (as :func:`clump_survival`
-    judges it) among the samples seen so far, and the first sample not yet decided (one less than `survival`
-    orbits before the last sample). (k or None, next start.) A run watching for its accretion calls it as samples
-    arrive: a sample is decided once `survival` orbits follow it, so what it returns is what the whole run gives."""
+    """The first sample whose clump keeps its members `survival` orbits (as :func:`clump_survival` judges it)
+    among the samples seen so far, and the number of samples already decided (those with `survival` orbits after
+    them): (its index or None, decided). A run watching for its accretion calls it as samples arrive, on the
+    samples not yet decided: what it finds is what the whole run gives, since a decided sample's survival cannot
+    change."""
     t = np.asarray(times, dtype=np.float64)
-    lab = np.asarray(labels)
-    life, _ = clump_survival(lab[start:], t[start:], n_min, horizon=survival)
-    decided = t[start:] <= t[-1] - survival + _TIME_TOLERANCE
+    life, _ = clump_survival(labels, t, n_min, horizon=survival)
+    decided = t <= t[-1] - survival + _TIME_TOLERANCE
     lasting = np.flatnonzero(decided & (life >= survival - _TIME_TOLERANCE))
     if len(lasting):
-        return start + int(lasting[0]), start + int(lasting[0])
-    return None, start + int(decided.sum())
+        return int(lasting[0]), int(lasting[0])
+    return None, int(decided.sum())
 
 
 def accretion_summary(

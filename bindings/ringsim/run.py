@@ -315,7 +315,7 @@ class EarlyStop:
 
 class AccretionWatch:
     """Finds, as samples arrive, the first clump after the discarded start that keeps its members
-    SURVIVAL_ORBITS (diagnostics.first_aggregate_from); a function of the records alone, so a resumed run stops
+    SURVIVAL_ORBITS (diagnostics.first_lasting_clump); a function of the records alone, so a resumed run stops
     where the uninterrupted one does."""
 
     def __init__(self, discard: float, n_min: int) -> None:
@@ -328,12 +328,10 @@ class AccretionWatch:
         if self.start >= len(times):
             return None
         labels = np.asarray(records["clump_label"][self.start :])
-        found, next_start = diagnostics.first_aggregate_from(
-            labels, times[self.start :], 0, self.n_min, SURVIVAL_ORBITS
-        )
+        found, decided = diagnostics.first_lasting_clump(labels, times[self.start :], self.n_min, SURVIVAL_ORBITS)
         if found is not None:
             return float(times[self.start + found])
-        self.start += next_start
+        self.start += decided
         return None
 
 
