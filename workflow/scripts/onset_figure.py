@@ -56,7 +56,8 @@ def draw(series: list[tuple[str, onsets.OnsetTable]], reference: str, output: st
         rows = onsets.fractions(runs, CONFIDENCE)
         x = [r["a_km"] / 1e3 + (k - 0.5) * 0.15 for r in rows]  # a small offset keeps the two series apart
         y = [r["fraction"] for r in rows]
-        err = [[r["fraction"] - r["lo"] for r in rows], [r["hi"] - r["fraction"] for r in rows]]
+        # max(0, ...): at a fraction of 0 or 1 the interval's end sits on it up to rounding
+        err = [[max(0.0, r["fraction"] - r["lo"]) for r in rows], [max(0.0, r["hi"] - r["fraction"]) for r in rows]]
         seeds = sorted({r["seeds"] for r in rows})
         seeds_text = f"{seeds[0]}" if len(seeds) == 1 else f"{seeds[0]}-{seeds[-1]}"
         ax.errorbar(
