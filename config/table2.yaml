@@ -9,7 +9,7 @@
 #   grid every 8000 km, then bisection of every bracket where "some seed accretes" or "every seed accretes"
 #   changes, in 3 rounds, to 1000 km.
 # Fast stepping has been shown to give paper stepping's accretion outcomes for the standard case only (ringsim
-# validate-fast at 140 000 and 146 000 km, README "What it costs"): the standard case runs fast, every other row in
+# validate-fast at 140 000 and 146 000 km, docs/performance.md): the standard case runs fast, every other row in
 # the paper's own stepping until it is validated too. Every other setting is the paper's.
 survey: table2
 label: Table 2 at paper fidelity

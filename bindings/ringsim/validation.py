@@ -15,7 +15,7 @@ one that overlaps in a step that was not redone is a missed contact; there must 
 ``--fast-set KEY=VALUE`` sets a scene key in the fast-mode runs only, so that fast mode with cheaper settings (plain
 RK4 contacts, mixed-precision gravity) is held against paper mode's reference ones. The deep-onset comparison then
 compares the settings too: plain RK4 commits an onset at the end of the step its touch falls in and counts about
-ten times as many deep ones as the split, in either mode (README).
+ten times as many deep ones as the split, in either mode (docs/performance.md).
 
 Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings); ``--jobs N``
 runs N at once, one process each. With ``--work-dir`` every run's summary is kept there as it finishes, named by a

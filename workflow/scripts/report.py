@@ -693,7 +693,7 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
     )
     notes += (
         "<p class=\"note\">The stepping scheme's rows rest on this survey's seeds alone; <code>ringsim validate-fast"
-        "</code> also tests fast against paper mode on the steady state's observables (README).</p>\n"
+        "</code> also tests fast against paper mode on the steady state's observables (docs/performance.md).</p>\n"
     )
     return (
         '<section class="item" id="accuracy_accretion">\n'
