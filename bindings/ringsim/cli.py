@@ -213,13 +213,12 @@ def refine_plan(args: argparse.Namespace) -> int:
 
     from . import onsets, refine, survey
 
-    root = Path(__file__).resolve().parents[2]
     schema = Path(args.schema) if args.schema else Path(args.config).resolve().parent / "schema.yaml"
     try:
         refined, fixed = survey.load(args.config, schema), survey.load(args.fixed, schema)
     except survey.ConfigError as err:
         raise ValueError(str(err)) from err
-    reference_path = Path(args.reference or root / "reports" / "reference" / "table2.csv")
+    reference_path = Path(args.reference)
     with open(reference_path, encoding="utf-8", newline="") as f:
         reference = list(csv.DictReader(f))
     measured = onsets.read_csv(args.measured) if args.measured else None
@@ -372,7 +371,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     rp.add_argument("--config", default="config/table2.yaml", help="the refined survey (default config/table2.yaml)")
     rp.add_argument("--fixed", default="config/paper.yaml", help="the fixed-grid survey (default config/paper.yaml)")
     rp.add_argument("--schema", help="the configurations' schema (default: schema.yaml beside --config)")
-    rp.add_argument("--reference", help="the paper's Table 2 (default reports/reference/table2.csv)")
+    rp.add_argument(
+        "--reference", default="reports/reference/table2.csv", help="the paper's Table 2 (default %(default)s)"
+    )
     rp.add_argument("--measured", help="an onset table (reports/table2/standard.csv) for core-hour estimates")
     rp.add_argument(
         "--full-run", help="with --measured: a full-length accreting run file, the fixed grid's cost of one"

@@ -18,22 +18,14 @@ sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__)
 
 from _script import logged  # noqa: E402
 
+from ringsim import onsets  # noqa: E402
 from ringsim.refine import Refinement, brackets, next_distances  # noqa: E402
 
 
 def outcomes_of(files: list[str]) -> dict[int, tuple[int, int]]:
     """a_km -> (seeds that accrete, seeds run) from run files."""
-    import xarray as xr
-
-    out: dict[int, list[int]] = {}
-    for path in files:
-        with xr.open_dataset(path) as ds:
-            a_km = int(round(float(ds.attrs["scene_a_km"])))
-            accreted = float(ds["accreted_2"].values) > 0.5
-        counts = out.setdefault(a_km, [0, 0])
-        counts[0] += int(accreted)
-        counts[1] += 1
-    return {a: (k, n) for a, (k, n) in sorted(out.items())}
+    runs = onsets.from_runs(files, "", "", "", "").runs
+    return {f["a_km"]: (f["accreting"], f["seeds"]) for f in onsets.fractions(runs, 0.68)}
 
 
 def write_json(data: dict, output: str) -> None:
@@ -74,13 +66,13 @@ def refine(files: list[str], spec: dict, previous: str | None, output: str, log:
         }
         write_json(plan, output)
         logger.info(
-            "%s %s round %d/%d: outcomes %s; adds %s km",
+            "%s %s round %d/%d: outcomes %s; adds %s",
             spec["experiment"],
             spec["value"],
             spec["round"],
             spec["rounds"],
             plan["outcomes"],
-            added or "nothing",
+            f"{added} km" if added else "nothing",
         )
 
 

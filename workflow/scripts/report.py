@@ -328,14 +328,15 @@ def fidelity_section(
         with xr.open_dataset(path) as ds:
             if ds.attrs.get("experiment") == "standard":
                 this_survey = {k: float(ds[k].values[0]) for k in ds.data_vars if k.endswith("_km")}
-    samples, conf, seed = int(bootstrap.get("samples", 1000)), float(bootstrap.get("confidence", 0.68)), 1
+    samples, conf = int(bootstrap.get("samples", 1000)), float(bootstrap.get("confidence", 0.68))
+    seed = int(bootstrap.get("seed", 1))
     rows = []
     for path in summaries:
         table = onsets.read_csv(path)
         prov = table.provenance
         for experiment, value in table.values():
             runs = table.select(experiment, value)
-            d = onsets.distances(runs, samples, conf, int(bootstrap.get("seed", seed)))
+            d = onsets.distances(runs, samples, conf, seed)
             key = ("restitution", "bridges") if experiment == "standard" else (experiment, value)
             ref = paper.get(key, {})
             cells = [f'<td class="label">{esc(experiment if value == "all" else f"{experiment} {value}")}</td>']
