@@ -4,7 +4,7 @@
 survey: smoke
 label: smoke survey
 reduced: >-
-  toy size for testing the workflow: N = 50 (R_grav = 10 m), omega0/Omega = 100, 2 orbits (0.5 discarded),
+  toy size for testing the workflow: N = 50 (R_grav = 10 m), omega0/Omega = 100, 2.5 orbits (0.5 discarded),
   2 seeds, 2 distances, 2 values per experiment, clumps of >= 5 particles
 seeds: 2
 scene:
@@ -12,7 +12,7 @@ scene:
   gravity.r_grav: 10.0
   impacts.omega0_over_omega: 100
 run:
-  orbits: 2
+  orbits: 2.5
   discard: 0.5
   n_min: 5
   checkpoint_every: 1

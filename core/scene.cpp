@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <utility>
 
 #include "box.hpp"
 #include "initial_conditions.hpp"
@@ -27,22 +28,66 @@ Enum parse_choice(const std::string& name, const std::string& value, const char*
   refuse(name, "'" + value + "'", allowed);
 }
 
+constexpr double max_a_km = 1e7;      // km: Saturn's Hill sphere is ~6e7 km; beyond ~10^7 km the Sun's tide matters
+constexpr double min_radius = 1e-3;   // m: below a millimetre the model's ice spheres have no meaning
+constexpr double max_grid_bytes = 1 << 30;  // the contact search's cell grid (neighbours.cpp): refused above 1 GiB
+
+// A parameter that the switch `switch_name` = `switch_value` makes inert must keep its default: a value set there
+// would be recorded, given its own survey identity and ignored.
+template <class T>
+void require_inert(const std::string& name, const T& value, const T& fallback, const std::string& switch_name,
+                   const std::string& switch_value) {
+  if (value == fallback) return;
+  refuse(name, show_value(value),
+         "has no effect with " + switch_name + " = " + switch_value + ": leave it unset (default " +
+             show_value(fallback) + ") or change " + switch_name);
+}
+
+void validate_inert(const SceneConfig& c) {
+  const SizeConfig sizes;
+  if (c.sizes.law == "identical") {
+    require_inert("sizes.r_min", c.sizes.r_min, sizes.r_min, "sizes.law", "'identical'");
+    require_inert("sizes.r_max", c.sizes.r_max, sizes.r_max, "sizes.law", "'identical'");
+    require_inert("sizes.q", c.sizes.q, sizes.q, "sizes.law", "'identical'");
+  } else {
+    require_inert("sizes.radius", c.sizes.radius, sizes.radius, "sizes.law", "'" + c.sizes.law + "'");
+  }
+  const ImpactConfig impacts;
+  if (c.impacts.restitution == "bridges") {
+    require_inert("impacts.eps_n", c.impacts.eps_n, impacts.eps_n, "impacts.restitution", "'bridges'");
+  } else {
+    const std::string law = "'" + c.impacts.restitution + "'";
+    require_inert("impacts.v_c", c.impacts.v_c, impacts.v_c, "impacts.restitution", law);
+    require_inert("impacts.exponent", c.impacts.exponent, impacts.exponent, "impacts.restitution", law);
+    require_inert("impacts.floor", c.impacts.floor, impacts.floor, "impacts.restitution", law);
+  }
+  if (!c.friction.enabled)
+    require_inert("friction.k_f", c.friction.k_f, FrictionConfig{}.k_f, "friction.enabled", "false");
+  if (!c.gravity.enabled) {
+    const GravityConfig gravity;  // dt_orbits stays live: the RK4 step divides ΔT with gravity on or off
+    require_inert("gravity.r_grav", c.gravity.r_grav, gravity.r_grav, "gravity.enabled", "false");
+    require_inert("gravity.expansion", c.gravity.expansion, gravity.expansion, "gravity.enabled", "false");
+    require_inert("gravity.precision", c.gravity.precision, gravity.precision, "gravity.enabled", "false");
+  }
+}
+
 void validate_physics(const SceneConfig& c) {
   require_range("planet_gm", c.planet_gm, 0.0, 1e22, false, true, "m^3 s^-2");
-  require_range("a_km", c.a_km, 0.0, 1e8, false, true, "km");
+  require_range("a_km", c.a_km, units::saturn_radius_km, max_a_km, false, true,
+                "km: outside Saturn's equatorial radius, and where its tide still dominates a local box");
   if (c.n_particles < 2 || c.n_particles > 1000000)
     refuse("n_particles", std::to_string(c.n_particles), "must be an integer with 2 <= n_particles <= 1000000");
   if (c.seed < 0) refuse("seed", std::to_string(c.seed), "must be an integer >= 0");
-  require_range("density", c.density, 0.0, 1e5, false, true, "kg m^-3");
+  require_range("density", c.density, 1.0, 1e5, true, true, "kg m^-3");
   require_range("tau", c.tau, 0.0, 2.0, false, true, "dynamical optical depth; denser layers cannot be placed");
   if (c.c_init) require_range("c_init", *c.c_init, 0.0, 1.0, true, true, "m s^-1");
   require_range("steps_per_impact", c.steps_per_impact, 10.0, 1e5, true, true,
                 "RK4 steps per impact duration; fewer than 10 cannot resolve an impact");
   const auto& s = c.sizes;
   if (s.law == "identical") {
-    require_range("sizes.radius", s.radius, 0.0, 1e4, false, true, "m");
+    require_range("sizes.radius", s.radius, min_radius, 1e4, true, true, "m");
   } else if (s.law == "power_law") {
-    require_range("sizes.r_min", s.r_min, 0.0, 1e4, false, true, "m");
+    require_range("sizes.r_min", s.r_min, min_radius, 1e4, true, true, "m");
     require_range("sizes.r_max", s.r_max, s.r_min, 1e4, false, true, "m, above sizes.r_min");
     require_range("sizes.q", s.q, -10.0, 10.0, true, true);
   } else {
@@ -62,6 +107,7 @@ void validate_physics(const SceneConfig& c) {
   }
   require_range("friction.k_f", c.friction.k_f, 0.0, 2.0, true, true);
   require_range("gravity.dt_orbits", c.gravity.dt_orbits, 0.0, 0.05, false, true, "orbital periods");
+  validate_inert(c);
 }
 
 void validate_particles(const SceneConfig& c, const InitialParticles& p) {
@@ -75,7 +121,8 @@ void validate_particles(const SceneConfig& c, const InitialParticles& p) {
   need("positions", p.positions.size(), 3 * n);
   need("velocities", p.velocities.size(), 3 * n);
   if (!p.spins.empty()) need("spins", p.spins.size(), 3 * n);
-  for (std::size_t i = 0; i < n; ++i) require_range("radii[" + std::to_string(i) + "]", p.radii[i], 0.0, 1e4, false, true, "m");
+  for (std::size_t i = 0; i < n; ++i)
+    require_range("radii[" + std::to_string(i) + "]", p.radii[i], min_radius, 1e4, true, true, "m");
   auto finite = [](const std::vector<double>& v, const char* name) {
     for (std::size_t k = 0; k < v.size(); ++k)
       if (!std::isfinite(v[k])) refuse(std::string(name) + "[" + std::to_string(k / 3) + "]", show(v[k]), "must be finite");
@@ -141,6 +188,15 @@ Setup make_setup(const SceneConfig& c, const InitialParticles* particles) {
     refuse("tau", show(c.tau),
            "gives a box side L = " + show(d.L) + " m, which must exceed 8 r_max = " + show(8 * r_max) +
                " m so that each contact sees one image");
+  // The contact search bins the box in cells of side 2 r_max (neighbours.cpp): a sparse layer in a huge box would
+  // need more memory than any machine has, so it is refused here, before the engine allocates.
+  const double cells_per_row = std::floor(d.L / (2.0 * r_max));
+  const double grid_bytes = cells_per_row * cells_per_row * static_cast<double>(sizeof(int));
+  if (grid_bytes > max_grid_bytes)
+    refuse("tau", show(c.tau),
+           "gives a box side L = " + show(d.L) + " m, whose contact grid of " + show(cells_per_row) + "^2 cells of 2 r_max = " +
+               show(2 * r_max) + " m would need " + show(grid_bytes / (1 << 20)) + " MiB (at most " +
+               show(max_grid_bytes / (1 << 20)) + " MiB): raise tau or n_particles");
   d.sigma = std::accumulate(s.masses.begin(), s.masses.end(), 0.0) / (d.L * d.L);
   const double r_mean = std::accumulate(s.radii.begin(), s.radii.end(), 0.0) / n;
   d.r_p = hill_r_p(c.planet_gm, c.a_km, r_mean, r_mean, c.density);
@@ -152,6 +208,13 @@ Setup make_setup(const SceneConfig& c, const InitialParticles* particles) {
   for (double r : s.radii) volume += r * r * r;
   d.d_clump = 2.0 * std::cbrt(volume / 0.6);  // all particles packed at filling factor 0.6
 
+  const std::pair<const char*, double> finite_derived[] = {
+      {"r_p", d.r_p}, {"r_p_extreme", d.r_p_extreme}, {"lambda_cr", d.lambda_cr}, {"v_esc", d.v_esc}, {"dt", s.dt}};
+  for (const auto& [what, value] : finite_derived)
+    if (!(std::isfinite(value) && value > 0))
+      refuse("a_km, density, sizes",
+             show(c.a_km) + " km, " + show(c.density) + " kg m^-3, radii " + show(r_min) + "-" + show(r_max) + " m",
+             std::string("give ") + what + " = " + show(value) + ", which must be finite and > 0");
   if (c.gravity.enabled) {
     const double hi = std::min(0.5 * d.L, d.L - d.d_clump);
     if (!(c.gravity.r_grav > d.d_clump && c.gravity.r_grav < hi))

@@ -13,12 +13,20 @@ namespace ringsim {
   throw std::invalid_argument("scene parameter '" + name + "' = " + value + " is not allowed: " + allowed);
 }
 
+// Whole numbers up to 10^15 in full (1000000, not 1e+06), the rest to 6 significant digits.
 inline std::string show(double v) {
   std::ostringstream s;
-  s.precision(6);
-  s << v;
+  if (std::isfinite(v) && v == std::floor(v) && std::fabs(v) < 1e15) {
+    s << static_cast<long long>(v);
+  } else {
+    s.precision(6);
+    s << v;
+  }
   return s.str();
 }
+
+inline std::string show_value(double v) { return show(v); }
+inline std::string show_value(const std::string& v) { return "'" + v + "'"; }
 
 // Requires lo < v < hi (or ≤ where closed); NaN never passes.
 inline void require_range(const std::string& name, double v, double lo, double hi, bool lo_closed, bool hi_closed,

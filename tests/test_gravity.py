@@ -100,7 +100,7 @@ def scene_for(case: str, **gravity_overrides) -> Scene:
     d = probe.derived
     lo, hi = d["D_clump"], min(0.5 * d["L"], d["L"] - d["D_clump"])
     assert lo < hi
-    gravity: dict[str, Any] = dict(r_grav=0.5 * (lo + hi))
+    gravity: dict[str, Any] = dict(r_grav=0.5 * (lo + hi)) if gravity_overrides.get("enabled", True) else {}
     gravity.update(gravity_overrides)
     return Scene(n_particles=N_RANDOM, seed=3, gravity=Gravity(**gravity), **kw)
 

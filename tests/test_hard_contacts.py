@@ -255,7 +255,8 @@ def test_strong_dissipation_never_attracts(
     pull the pair together late in the contact (checked to happen, so the test has teeth). A naive
     F = k xi + beta xi_dot would glue the spheres at the end of every strongly damped impact. (test_impacts
     checks eps 0.1 at omega0/Omega = 400; here the stiff spring and the Bridges floor.)"""
-    scene = free_scene(omega0_over_omega, restitution=restitution, eps_n=0.1, tau=1e-3)
+    eps_n = 0.1 if restitution == "constant" else None  # the Bridges law sets its own
+    scene = free_scene(omega0_over_omega, restitution=restitution, eps_n=eps_n, tau=1e-3)
     omega0 = scene.derived["omega0"]
     reach = sum(radii)
     rows: list[tuple[float, float]] = []

@@ -567,7 +567,7 @@ def test_overflow_in_a_run_stops_naming_the_particle_and_the_time(culprit: int, 
     (256 steps, 0.0064 orbit), and the simulation stands at that step. With gravity the NaN reaches every
     particle at the next refresh (40 steps): the message must still name the particle that blew up, not merely
     the first of the contaminated ones, also where the single-precision copy of mixed precision cannot hold 1e308."""
-    gravity_on = Gravity(r_grav=10.0, precision=gravity) if gravity else Gravity(enabled=False, r_grav=10.0)
+    gravity_on = Gravity(r_grav=10.0, precision=gravity) if gravity else Gravity(enabled=False)
     scene = Scene(n_particles=5, tau=0.01, gravity=gravity_on, stepping="paper")
     v = np.zeros((5, 3))
     v[culprit, 0] = 1e308

@@ -187,7 +187,7 @@ def test_validate_fills_defaults_without_touching_the_input() -> None:
     filled = survey.validate_config(config, SCHEMA)
     assert "bootstrap" not in config
     assert filled["bootstrap"] == {"samples": 2000, "confidence": 0.68, "seed": 1}
-    assert filled["run"]["sample_every"] == 0.1 and filled["run"]["orbits"] == 2
+    assert filled["run"]["sample_every"] == 0.1 and filled["run"]["orbits"] == 2.5
     assert filled["experiments"]["aggregates"]["run"] == {"orbits": 3}  # experiments inherit: no defaults there
 
 

@@ -273,6 +273,23 @@ def test_a_config_change_reruns_only_the_runs_it_touches(smoke_dir: Path, tmp_pa
     assert not (smoke_dir / "results" / "runs" / "gravity_dt" / "dt_orbits~0.004").exists()  # a dry run
 
 
+def test_a_damaged_run_file_is_set_aside_and_run_again(smoke_dir: Path, tmp_path: Path) -> None:
+    """A truncated run file (a disk or a copy that failed) would stop its gather with an HDF error on every rerun:
+    the workflow moves it to results/damaged/runs, says so, and plans that run alone again with the gather it
+    failed. (On a copy of the smoke folder; a dataset gathered while the file was whole stays valid and is kept.)"""
+    workdir = tmp_path / "copy"
+    shutil.copytree(smoke_dir, workdir, symlinks=True)
+    run_id = "gravity_dt/dt_orbits~0.005/a_km~140000/seed~02"
+    damaged = workdir / "results" / "runs" / f"{run_id}.nc"
+    damaged.write_bytes(damaged.read_bytes()[:4096])
+    (workdir / "results" / "datasets" / "gravity_dt.nc").unlink()  # the gather that met the damaged file failed
+    proc = snakemake(workdir, "--configfile", str(SMOKE_YAML), "-n", "results/datasets/gravity_dt.nc")
+    text = ok(proc)
+    assert f"run file results/runs/{run_id}.nc is damaged (truncated: 4096 of its" in proc.stderr
+    assert simulated(text) == {run_id} and job_stats(text) == {"simulate": 1, "gather": 1, "total": 2}
+    assert not damaged.exists() and (workdir / "results" / "damaged" / "runs" / f"{run_id}.nc").exists()
+
+
 @pytest.fixture(scope="module")
 def smoke_results(smoke_dir: Path) -> Path:
     """The whole smoke survey to results/report.html (reusing the gravity_dt runs of `smoke_dir`)."""

@@ -34,19 +34,20 @@ V_IMPACT = 1e-3  # m/s, a typical ring impact speed
 def free_scene(
     omega0_over_omega: float = 400.0,
     restitution: str = "constant",
-    eps_n: float = 0.5,
+    eps_n: float | None = None,
     tau: float = 1e-4,
     k_f: float | None = None,
     gravity: Gravity | None = None,
 ) -> Scene:
     """Two particles with no tidal/Coriolis terms in a big plain periodic box; gravity and friction off unless
-    given (k_f None: friction off)."""
+    given (k_f None: friction off); eps_n (constant law only) defaults to the scene's 0.5."""
+    eps = {} if eps_n is None else {"eps_n": eps_n}
     return Scene(
         n_particles=2,
         frame="inertial",
         tau=tau,
         gravity=gravity or Gravity(enabled=False),
-        impacts=Impacts(omega0_over_omega=omega0_over_omega, restitution=restitution, eps_n=eps_n),
+        impacts=Impacts(omega0_over_omega=omega0_over_omega, restitution=restitution, **eps),
         friction=Friction(enabled=False) if k_f is None else Friction(enabled=True, k_f=k_f),
     )
 

@@ -18,6 +18,7 @@ import numpy.typing as npt
 
 from . import diagnostics
 from .diagnostics import Box
+from .files import open_run
 
 FloatArray = npt.NDArray[np.float64]
 _TOL = 1e-6  # orbits: sample times are multiples of the cadence up to rounding
@@ -240,8 +241,7 @@ def gather(files: Sequence[str], experiment: Mapping[str, Any], survey: Mapping[
     provenance: dict[str, str] = {}
     for path, (label, a_km, seed) in zip(files, points, strict=True):
         index = (labels.index(label), a_all.index(int(a_km)), seeds.index(int(seed)))
-        with xr.open_dataset(path) as run:
-            run = run.load()
+        run = open_run(path)
         summary = run_summary(run, q_of[label])
         summaries[index] = summary
         for name in RUN_SCALARS:
@@ -425,7 +425,7 @@ def analyse(ds: Any, bootstrap: Mapping[str, Any]) -> Any:
     def put(name: str, arr: Any, units: str, long_name: str, dims: tuple[str, ...] = ("value", "a_km")) -> None:
         out[name] = (dims, arr, {"units": units, "long_name": long_name})
 
-    ran = np.isfinite(ds["accreted_2"].values)
+    ran = ~np.isnan(ds["T_acc"].values)  # measured by every run (inf: no aggregate), unlike accreted_2
     n_runs = ran.sum(axis=2).astype(np.float64)
     put("n_seeds", n_runs, "1", "seeds run at this point")
     for s in ("2", "8"):

@@ -6,19 +6,29 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
+from .files import check_output, read_yaml
 from .provenance import cpu_model
+from .run import RunSettings
 from .scene import Scene
 
 PRESETS: dict[str, Callable[[], Scene]] = {"standard": Scene.standard}
+RUN_DEFAULTS = RunSettings()
+
+
+NON_FINITE = {"nan": math.nan, "inf": math.inf, "+inf": math.inf, "-inf": -math.inf}
 
 
 def parse_value(text: str) -> Any:
-    """A --set value: JSON where it parses (numbers, true/false, null), else the plain string."""
+    """A --set value: JSON where it parses (numbers, true/false, null), nan and inf as the numbers they are (so the
+    range check, not the type check, refuses them), else the plain string."""
+    if text.strip().lower() in NON_FINITE:
+        return NON_FINITE[text.strip().lower()]
     try:
         return json.loads(text)
     except json.JSONDecodeError:
@@ -40,17 +50,12 @@ def load_scene(name: str, assignments: Sequence[str], seed: int | None = None) -
     """A preset by name or a YAML scene file, then the --set overrides and the seed."""
     if name in PRESETS:
         scene = PRESETS[name]()
-    elif Path(name).suffix in (".yaml", ".yml"):
-        import yaml
-
-        path = Path(name)
-        if not path.is_file():
-            raise ValueError(f"scene file {name} does not exist")
+    elif Path(name).suffix in (".yaml", ".yml") or Path(name).exists():
+        data = read_yaml(name, "scene file")
         try:
-            data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-        except yaml.YAMLError as err:
-            raise ValueError(f"scene file {name} is not valid YAML: {err}") from err
-        scene = Scene.from_dict(data)
+            scene = Scene.from_dict(data)
+        except ValueError as err:
+            raise ValueError(f"scene file {name}: {err}") from err
     else:
         raise ValueError(f"unknown scene {name!r}: give a preset ({', '.join(PRESETS)}) or a .yaml scene file")
     values = overrides(assignments)
@@ -60,10 +65,14 @@ def load_scene(name: str, assignments: Sequence[str], seed: int | None = None) -
 
 
 def simulate(args: argparse.Namespace) -> int:
+    from .run import RunError, check_overlap
     from .simulation import Simulation
 
     scene = load_scene(args.scene, args.set, args.seed)
     derived = scene.derived  # validates before any work
+    # the same rules as `ringsim run`: the run length and the overlap bound, checked as often as run samples
+    checks = RunSettings(orbits=args.orbits, max_overlap=args.max_overlap)
+    checks.validate()
     print(
         f"ringsim simulate: a = {scene.a_km:g} km, N = {scene.n_particles}, seed {scene.seed}, {args.orbits:g} orbits"
     )
@@ -83,7 +92,15 @@ def simulate(args: argparse.Namespace) -> int:
     for key, value in derived.items():
         print(f"  {key:18s} {value:.6g} {units.get(key, '')}")
     sim = Simulation(scene)
-    sim.run(args.orbits)
+    steps = round(args.orbits * derived["period"] / derived["dt"])
+    chunk = max(1, round(checks.sample_every * derived["period"] / derived["dt"]))
+    try:
+        for start in range(0, steps, chunk):
+            sim.advance(min(chunk, steps - start))
+            check_overlap(sim, checks.max_overlap)
+    except (RunError, RuntimeError) as err:  # RuntimeError: the core's non-finite-state error
+        print(f"ringsim simulate: stopped at t = {sim.orbits:.4f} orbits: {err}", file=sys.stderr)
+        return 1
     c = sim.counters
     per_orbit = c["wall_seconds"] / args.orbits if args.orbits > 0 else float("nan")
     print(f"  wall time          {c['wall_seconds']:.3f} s ({per_orbit:.3f} s per orbit, CPU: {cpu_model()})")
@@ -97,7 +114,7 @@ def simulate(args: argparse.Namespace) -> int:
 
 
 def run_command(args: argparse.Namespace) -> int:
-    from .run import Progress, RunError, RunSettings, run
+    from .run import Progress, RunError, run
 
     scene = load_scene(args.scene, args.set, args.seed)
     settings = RunSettings(
@@ -133,6 +150,13 @@ def _float_list(text: str, what: str) -> tuple[float, ...]:
 
 def bench(args: argparse.Namespace) -> int:
     from . import bench as benchmarks
+
+    if args.json is not None:
+        check_output(args.json, "--json")
+    try:
+        Scene.standard(a_km=args.a_km).validate()
+    except ValueError as err:
+        raise ValueError(f"--a-km {args.a_km:g}: {err}") from err
 
     if args.study == "speed":
         from .speed import SpeedSettings, format_speed_table, speed_study
@@ -314,17 +338,35 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     r = sub.add_parser("run", help="run one scene to one netCDF file, with checkpoints")
     scene_arguments(r)
-    r.add_argument("--orbits", type=float, default=50.0, help="orbital periods to simulate (default 50)")
+    r.add_argument(
+        "--orbits", type=float, default=RUN_DEFAULTS.orbits, help="orbital periods to simulate (default %(default)g)"
+    )
     r.add_argument("-o", "--output", required=True, help="the netCDF file to write")
     r.add_argument("--force", action="store_true", help="overwrite an existing output")
     r.add_argument("--resume", action="store_true", help="continue from the checkpoint beside the output")
-    r.add_argument("--checkpoint-every", type=float, default=5.0, help="orbits between checkpoints, 0: none")
-    r.add_argument("--sample-every", type=float, default=0.1, help="orbits between diagnostics samples")
-    r.add_argument("--snapshot-every", type=float, default=2.0, help="orbits between particle snapshots")
+    r.add_argument(
+        "--checkpoint-every",
+        type=float,
+        default=RUN_DEFAULTS.checkpoint_every,
+        help="orbits between checkpoints, 0: none",
+    )
+    r.add_argument(
+        "--sample-every", type=float, default=RUN_DEFAULTS.sample_every, help="orbits between diagnostics samples"
+    )
+    r.add_argument(
+        "--snapshot-every", type=float, default=RUN_DEFAULTS.snapshot_every, help="orbits between particle snapshots"
+    )
     r.add_argument("--discard", type=float, help="orbits the accretion analysis discards (default 10; 16 if tau<=0.1)")
-    r.add_argument("--n-min", type=int, default=20, help="members of a clump (default 20)")
-    r.add_argument("--link-fraction", type=float, default=0.05, help="clump link: gap < this × (r_i + r_j)")
-    r.add_argument("--max-overlap", type=float, default=0.25, help="stop when an overlap exceeds this × (r_i + r_j)")
+    r.add_argument("--n-min", type=int, default=RUN_DEFAULTS.n_min, help="members of a clump (default %(default)d)")
+    r.add_argument(
+        "--link-fraction", type=float, default=RUN_DEFAULTS.link_fraction, help="clump link: gap < this × (r_i + r_j)"
+    )
+    r.add_argument(
+        "--max-overlap",
+        type=float,
+        default=RUN_DEFAULTS.max_overlap,
+        help="stop when an overlap exceeds this × (r_i + r_j)",
+    )
     r.add_argument("--audit", action="store_true", help="fast mode: count the contacts its gap test missed")
     r.add_argument(
         "--stop-when-accreted",
@@ -335,6 +377,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     p = sub.add_parser("simulate", help="run a scene in memory and print its derived quantities and cost")
     scene_arguments(p)
     p.add_argument("--orbits", type=float, default=1.0, help="orbital periods to simulate (default 1)")
+    p.add_argument(
+        "--max-overlap",
+        type=float,
+        default=RUN_DEFAULTS.max_overlap,
+        help="stop when an overlap exceeds this × (r_i + r_j)",
+    )
     p.set_defaults(run=simulate)
     b = sub.add_parser(
         "bench",

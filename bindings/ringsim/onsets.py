@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from .analysis import accretion_distances, bootstrap_distances, wilson_interval
+from .files import open_run
 
 COLUMNS = (
     "experiment",
@@ -95,11 +96,10 @@ def from_dataset(ds: Any) -> OnsetTable:
 def from_runs(paths: Sequence[str | Path], experiment: str, value: str, survey: str, status: str) -> OnsetTable:
     """The onsets of run files themselves (a survey still running: what has finished so far), as one value of one
     experiment; `status` says how complete they are."""
-    import xarray as xr
 
     runs, provenance = [], {"survey": survey, "status": status}
     for path in sorted(str(p) for p in paths):
-        with xr.open_dataset(path) as ds:
+        with open_run(path) as ds:
             times = ds["time"].values
             runs.append(
                 {

@@ -14,6 +14,8 @@ import math
 import os
 import sys
 import time
+import zipfile
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,12 +26,15 @@ import numpy.typing as npt
 
 from . import _core, diagnostics
 from .diagnostics import Box
+from .files import check_output
 from .provenance import cpu_model, software
 from .scene import Scene
 from .simulation import Simulation
 
 CHECKPOINT_SUFFIX = ".checkpoint.npz"
 RENYI_Q_DEFAULT = 5.0  # q_H of the paper's standard analysis
+SURVIVAL_ORBITS = 2.0  # method 1's survival, the one that decides accretion (accreted_2)
+LONG_SURVIVAL_ORBITS = 8.0  # accreted_8's
 
 
 @dataclass(frozen=True)
@@ -89,6 +94,18 @@ class RunSettings:
 
     def discard_for(self, scene: Scene) -> float:
         return self.discard if self.discard is not None else (16.0 if scene.tau <= 0.1 else 10.0)
+
+    def require_accretion_window(self, scene: Scene) -> None:
+        """Raises ValueError unless a run of `scene` can decide its accretion (method 1: a clump seen after the
+        discarded start keeps its members SURVIVAL_ORBITS): what surveys and validate-fast compare."""
+        discard = self.discard_for(scene)
+        if self.orbits < discard + SURVIVAL_ORBITS - 1e-9:
+            given = "" if self.discard is not None else f" (the default for tau = {scene.tau:g})"
+            raise ValueError(
+                f"run setting 'orbits' = {self.orbits:g} is not allowed with discard = {discard:g}{given}: accretion "
+                f"needs orbits >= discard + {SURVIVAL_ORBITS:g} (a clump seen after the discarded start must keep its "
+                "members that long); run longer or discard less"
+            )
 
 
 class RunError(RuntimeError):
@@ -295,7 +312,25 @@ def _flat(prefix: str, data: dict[str, Any]) -> dict[str, Any]:
 
 # Results that need the whole run: not measured (NaN) in a run that stopped at its accretion.
 WHOLE_RUN_RESULTS = ("accreted_8", "aggregate_time_fraction", "mean_H_q")
-SURVIVAL_ORBITS = 2.0  # method 1's survival, the one that decides accretion (accreted_2)
+
+
+def unmeasured_results(orbits: float, discard: float, stop: EarlyStop | None) -> dict[str, str]:
+    """The results of RESULTS that a run of `orbits` with the start `discard` discarded cannot measure, and why: a
+    survival not decidable before the run ends (a clump seen after the discarded start must be followed that long)
+    and the whole-run results of a run that stopped at its accretion. T_acc and N_acc do not depend on the discard."""
+    out: dict[str, str] = {}
+    for name, survival in (("accreted_2", SURVIVAL_ORBITS), ("accreted_8", LONG_SURVIVAL_ORBITS)):
+        if orbits < discard + survival - 1e-9:
+            out[name] = (
+                f"the run's {orbits:g} orbits end before a clump seen after the discarded {discard:g} could be "
+                f"followed {survival:g} orbits"
+            )
+    if orbits <= discard + 1e-9:
+        for name in ("aggregate_time_fraction", "mean_H_q"):
+            out[name] = f"the run's {orbits:g} orbits end within the discarded start ({discard:g} orbits)"
+    if stop is not None:
+        out.update({name: "the run stopped at its accretion" for name in WHOLE_RUN_RESULTS if name not in out})
+    return out
 
 
 @dataclass(frozen=True)
@@ -421,10 +456,11 @@ def build_dataset(
         discard,
         n_min=settings.n_min,
     )
+    unmeasured = unmeasured_results(float(times[-1]), discard, stop)
     for name, (units, long_name) in RESULTS.items():
-        value = math.nan if stop is not None and name in WHOLE_RUN_RESULTS else float(summary[name])
-        if stop is not None and name in WHOLE_RUN_RESULTS:
-            long_name += "; not measured: the run stopped at its accretion"
+        value = math.nan if name in unmeasured else float(summary[name])
+        if name in unmeasured:
+            long_name += f"; not measured: {unmeasured[name]}"
         data[name] = ((), value, {"units": units, "long_name": long_name})
     derived = sim.derived
     for name, units in DERIVED_UNITS.items():
@@ -506,20 +542,57 @@ def save_checkpoint(
         tmp.unlink(missing_ok=True)
 
 
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be resumed: damaged, or of another scene or settings."""
+
+
 def load_checkpoint(path: Path, identity: str) -> tuple[dict[str, Any], dict[str, Any], int]:
-    with np.load(path, allow_pickle=False) as z:
-        arrays = {k: z[k] for k in z.files}
-    saved = str(arrays.pop("identity"))
+    try:
+        with open(path, "rb") as stream, np.load(stream, allow_pickle=False) as z:
+            arrays = {k: z[k] for k in z.files}
+        saved = str(arrays.pop("identity"))
+        core_counters = json.loads(str(arrays.pop("core_counters")))
+        sample_index = int(arrays.pop("sample_index"))
+    except (OSError, EOFError, ValueError, KeyError, TypeError, zipfile.BadZipFile, zlib.error) as err:
+        # numpy's own advice for some of these (allow_pickle=True) would execute the file's content: never
+        detail = str(err).splitlines()[0] if str(err) else ""
+        detail = detail if len(detail) <= 80 else detail[:77] + "..."  # zipfile quotes raw bytes at length
+        reason = "not a checkpoint (no saved arrays)" if "pickle" in str(err) else f"{type(err).__name__}: {detail}"
+        raise CheckpointError(
+            f"checkpoint {path} is damaged ({reason}): remove it, or run with --force to start again from the beginning"
+        ) from err
     if saved != identity:
-        raise ValueError(f"checkpoint {path} belongs to another scene or settings; remove it or run with --force")
+        raise CheckpointError(f"checkpoint {path} belongs to another scene or settings; remove it or run with --force")
     core = {k[5:]: v for k, v in arrays.items() if k.startswith("core/")}
     for key in ("step", "gravity_valid", "gravity_t0", "paper_until", "paper_span"):
         if key in core:  # paper_until, paper_span: absent from checkpoints of earlier versions
             core[key] = core[key].item()
-    core["counters"] = json.loads(str(arrays.pop("core_counters")))
+    core["counters"] = core_counters
     rest = {k: v for k, v in arrays.items() if not k.startswith("core/")}
     rest.setdefault("wall_seconds", np.asarray(0.0))  # absent from checkpoints of earlier versions
-    return core, rest, int(rest.pop("sample_index"))
+    return core, rest, sample_index
+
+
+def remove_stale_temporaries(output: Path) -> None:
+    """Removes what a killed run left half-written beside `output` (write_atomic's and save_checkpoint's temporary
+    files, named with the writer's process id), unless that process still runs."""
+    for stem in (output.name, checkpoint_path(output).name):
+        for tmp in output.parent.glob(f".{stem}.tmp-*"):
+            pid = tmp.name.rpartition("-")[2]
+            if not (pid.isdigit() and _running(int(pid))):
+                tmp.unlink(missing_ok=True)
+
+
+def _running(pid: int) -> bool:
+    if pid == os.getpid():
+        return False  # this process writes nothing yet: a leftover of an earlier process with the same id
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
 
 
 def run_identity(scene: Scene, settings: RunSettings) -> str:
@@ -587,19 +660,23 @@ def run(
     checkpoint. Checkpoints go beside the output every settings.checkpoint_every orbits and are removed when the
     file is written; `resume` continues from the newest one and gives the same data as an uninterrupted run.
     Raises RunError (and writes no output) when the state becomes non-finite or an overlap exceeds the bound."""
-    out = Path(output)
     settings.validate()
     scene.validate()
+    out = check_output(output)
     if out.exists() and not force:
         raise ValueError(f"output {out} exists: use --force to overwrite it")
-    if not out.parent.is_dir():
-        raise ValueError(f"output folder {out.parent} does not exist")
     ckpt = checkpoint_path(out)
     identity = run_identity(scene, settings)
     if resume and not ckpt.exists():
         raise ValueError(f"no checkpoint to resume from: {ckpt} does not exist")
     if not resume and ckpt.exists():
-        ckpt.unlink()  # a fresh run starts from the beginning
+        if not force:
+            raise ValueError(
+                f"checkpoint {ckpt} exists (an interrupted run of this output): continue it with --resume, or start "
+                "again from the beginning with --force (which removes it)"
+            )
+        ckpt.unlink()
+    remove_stale_temporaries(out)
 
     sim = Simulation(scene)
     sim.audit = settings.audit
@@ -620,8 +697,14 @@ def run(
     if resume:
         core, arrays, first = load_checkpoint(ckpt, identity)
         wall_before = float(arrays.pop("wall_seconds"))
-        sim.restore(core)
-        sampler.load_arrays(arrays)
+        try:
+            sim.restore(core)
+            sampler.load_arrays(arrays)
+        except (KeyError, ValueError, TypeError, RuntimeError, IndexError) as err:
+            raise CheckpointError(
+                f"checkpoint {ckpt} is damaged (its saved state does not restore: {type(err).__name__}: {err}): "
+                "remove it, or run with --force to start again from the beginning"
+            ) from err
     else:
         sampler.sample(sim, discard)
         sampler.snapshot(sim)

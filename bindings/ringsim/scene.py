@@ -10,11 +10,14 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import numbers
 import types
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
+
+import numpy as np
 
 from . import _core
 
@@ -108,8 +111,8 @@ class Scene:
         return dict(_core.derive(self.to_core()))
 
     def as_dict(self) -> dict[str, Any]:
-        """Nested plain data (what a YAML scene file holds)."""
-        return dataclasses.asdict(self)
+        """Nested plain data (what a YAML scene file holds); numpy scalars as the Python numbers they are."""
+        return dataclasses.asdict(self, dict_factory=_plain_dict)
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any]) -> Scene:
@@ -135,6 +138,10 @@ class Scene:
         return Scene.from_dict(data)
 
 
+def _plain_dict(items: list[tuple[str, Any]]) -> dict[str, Any]:
+    return {key: value.item() if isinstance(value, np.generic) else value for key, value in items}
+
+
 @functools.cache
 def _type_hints(kind: type) -> dict[str, Any]:
     return typing.get_type_hints(kind)  # resolving the annotations costs ~0.4 ms: planning a survey builds 10⁴ scenes
@@ -156,18 +163,46 @@ def _build(kind: type, data: Mapping[str, Any], prefix: str) -> Any:
     return kind(**values)
 
 
+INT64_MAX = 2**63 - 1  # the core's integers (n_particles, seed) are 64-bit
+_TYPE_NAMES = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
+
+
 def _accepts(kind: Any, value: Any) -> bool:
+    """Python and numpy scalars alike (numpy.int64 is an integer, numpy.float32 a number); bool is not a number."""
     if typing.get_origin(kind) in (typing.Union, types.UnionType):
         return any(_accepts(k, value) for k in typing.get_args(kind))
     if kind is type(None):
         return value is None
     if kind is bool:
-        return isinstance(value, bool)
+        return isinstance(value, bool | np.bool_)
+    if isinstance(value, bool | np.bool_):
+        return False
     if kind is int:
-        return isinstance(value, int) and not isinstance(value, bool)
+        return isinstance(value, numbers.Integral)
     if kind is float:
-        return isinstance(value, int | float) and not isinstance(value, bool)
+        return isinstance(value, numbers.Real)
     return isinstance(value, kind)
+
+
+def _type_name(kind: Any) -> str:
+    if typing.get_origin(kind) in (typing.Union, types.UnionType):
+        return " or ".join("none (null)" if k is type(None) else _type_name(k) for k in typing.get_args(kind))
+    return _TYPE_NAMES.get(kind, str(kind))
+
+
+def _core_value(name: str, kind: Any, value: Any) -> Any:
+    """`value` in the form the core's field takes, or ValueError naming the parameter, the value and what is allowed."""
+    if not _accepts(kind, value):
+        raise ValueError(f"scene parameter '{name}' = {value!r} is not allowed: must be {_type_name(kind)}")
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    if isinstance(value, numbers.Integral) and kind is int:
+        if not -INT64_MAX - 1 <= int(value) <= INT64_MAX:
+            raise ValueError(f"scene parameter '{name}' = {value} is not allowed: must be an integer below 2^63")
+        return int(value)
+    if isinstance(value, numbers.Real):
+        return float(value)
+    return value
 
 
 def _fill(target: Any, source: Any, prefix: str) -> None:
@@ -177,9 +212,4 @@ def _fill(target: Any, source: Any, prefix: str) -> None:
         if dataclasses.is_dataclass(value):
             _fill(getattr(target, f.name), value, name + ".")
             continue
-        if not _accepts(hints[f.name], value):
-            raise ValueError(f"scene parameter '{name}' = {value!r} is not allowed: must be of type {hints[f.name]}")
-        try:
-            setattr(target, f.name, float(value) if hints[f.name] is float else value)
-        except (TypeError, OverflowError) as err:
-            raise ValueError(f"scene parameter '{name}' = {value!r} is not allowed: {err}") from err
+        setattr(target, f.name, _core_value(name, hints[f.name], value))

@@ -433,6 +433,10 @@ def plan(config: Mapping[str, Any]) -> Survey:
             settings = _settings(
                 cfg["run"], spec.get("run", {}), value.run, where=where, n=scene.n_particles, q_h=value.q_H
             )
+            try:
+                settings.require_accretion_window(scene)
+            except ValueError as err:
+                raise ConfigError(f"config key '{where}.run': {err}") from err
             # The identity of a run is its value's scene and settings plus (a_km, seed); validity does not depend
             # on the distance, and depends on the seed only through drawn radii (L, D_clump of a size distribution).
             value_identity = _identity(scene, settings)

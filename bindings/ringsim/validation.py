@@ -34,7 +34,7 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -78,10 +78,17 @@ def _summaries(scene: Scene, settings: RunSettings, workdir: Path) -> dict[str, 
         counters = {k: float(ds.attrs[f"counter_{k}"]) for k in ("deep_onsets", "fast_redos", *audited)}
     path.unlink()
     out = {name: float(summary[name]) for name in OBSERVABLES}
-    out["accreted"] = bool(summary["accreted_2"])
+    accreted = float(summary["accreted_2"])
+    out["accreted"] = None if math.isnan(accreted) else bool(accreted)  # None: a window too short to decide it
     out["wall_seconds"] = wall
     out.update(counters)
     return out
+
+
+def _count(outcomes: Iterable[bool | None]) -> int | None:
+    """Seeds that accrete; None where a run could not decide (not measured)."""
+    kept = list(outcomes)
+    return None if any(o is None for o in kept) else sum(bool(o) for o in kept)
 
 
 def welch(paper: Sequence[float], fast: Sequence[float]) -> dict[str, float]:
@@ -136,6 +143,14 @@ def compare(
     if isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1:
         raise ValueError(f"jobs = {jobs!r} is not allowed: must be a whole number >= 1")
     settings.validate()
+    discard = settings.discard_for(base)
+    if settings.orbits <= discard:
+        raise ValueError(
+            f"run setting 'orbits' = {settings.orbits:g} is not allowed with discard = {discard:g}: the observables "
+            "are means after the discarded start, so orbits must exceed discard"
+        )
+    if accretion_distances:
+        settings.require_accretion_window(base)  # the accretion counts are what those distances compare
     for a_km in (*distances, *accretion_distances):
         base.with_values({"a_km": a_km}).validate()
         base.with_values({"a_km": a_km, **fast_overrides}).validate()
@@ -175,7 +190,7 @@ def compare(
     table: dict[str, Any] = {}
     for key, by_mode in runs.items():
         row: dict[str, Any] = {
-            "accreting_seeds": {mode: sum(r["accreted"] for r in by_mode[mode]) for mode in MODES},
+            "accreting_seeds": {mode: _count(r["accreted"] for r in by_mode[mode]) for mode in MODES},
             "seconds_per_run": {mode: float(np.median([r["wall_seconds"] for r in by_mode[mode]])) for mode in MODES},
             "deep_onsets": {mode: float(sum(r.get("deep_onsets", 0.0) for r in by_mode[mode])) for mode in MODES},
         }
@@ -236,8 +251,13 @@ def format_table(result: dict[str, Any]) -> str:
             )
         acc, cost = row["accreting_seeds"], row["seconds_per_run"]
         fisher_p = f" (Fisher p {row['accretion_p_value']:.2f})" if "accretion_p_value" in row else ""
+        seeds = (
+            f"paper {acc['paper']}, fast {acc['fast']}"
+            if acc["paper"] is not None and acc["fast"] is not None
+            else "not measured (orbits < discard + 2)"
+        )
         lines.append(
-            f"{key:>7s} accreting seeds paper {acc['paper']}, fast {acc['fast']}{fisher_p}; "
+            f"{key:>7s} accreting seeds {seeds}{fisher_p}; "
             f"s/run paper {cost['paper']:.1f}, "
             f"fast {cost['fast']:.1f}{' audited' if 'missed_contacts' in row else ''} "
             f"({cost['paper'] / cost['fast']:.1f}x); "
