@@ -1,4 +1,4 @@
-# The quick survey (the default of `snakemake`): every experiment of DESIGN.md section 7 at reduced fidelity,
+# The quick survey (the default of `snakemake`): every experiment of the paper at reduced fidelity,
 # sized to run with its report in well under an hour on a 2-core laptop. Its numbers show the pipeline and
 # the trends, not the paper's precision: the accretion distances rest on 2 seeds at 3 distances 10 000 km apart.
 # The full survey: config/paper.yaml.

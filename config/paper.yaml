@@ -1,4 +1,4 @@
-# The full survey of Karjalainen & Salo (2004): the paper's grids (DESIGN.md section 7), 20 seeds per point,
+# The full survey of Karjalainen & Salo (2004): the paper's grids (its Sections 4-5), 20 seeds per point,
 # 50 orbits (1000 for tau <= 0.1), distances every 1000 km. Thousands of runs: meant for a cluster
 #   snakemake --configfile config/paper.yaml --workflow-profile workflow/profiles/slurm
 # Each experiment's distance range is narrowed to where its transition lies (Tables 1-2 of the paper).

@@ -1,7 +1,7 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: ringsim survey configuration
 description: >-
-  One survey of the paper's experiments (Karjalainen & Salo 2004, DESIGN.md section 7): the standard scene,
+  One survey of the paper's experiments (Karjalainen & Salo 2004): the standard scene,
   the run settings, the distance grid, and for every experiment the values it varies. config/config.yaml is
   the quick survey, config/paper.yaml the full one. The Snakefile validates a configuration against this
   schema, then builds and checks every run's scene, before any job is planned.
@@ -247,7 +247,7 @@ properties:
     type: object
     additionalProperties: false
     description: >-
-      every experiment of DESIGN.md section 7 (each feeds tables and figures of the report), and optionally one per
+      every experiment of the paper (each feeds tables and figures of the report), and optionally one per
       numerical knob the others do not vary (each feeds the accretion outcome of the accuracy-versus-cost section)
     properties:
       standard: {$ref: "#/$defs/experiment", description: "the standard series (Figs. 3-4)"}

@@ -15,6 +15,9 @@ def pytest_configure(config: pytest.Config) -> None:
     config.addinivalue_line(
         "markers", "workflow: runs Snakemake on the workflow (dry runs, the smoke survey end to end); run by default"
     )
+    config.addinivalue_line(
+        "markers", "slurm: starts a one-node SLURM cluster (root and Debian's slurm-wlm, munge); skipped without them"
+    )
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:

@@ -371,3 +371,21 @@ def test_killed_between_a_checkpoints_write_and_its_rename_resumes_bit_for_bit(t
         assert set(a.data_vars) == set(b.data_vars)
         for name in a.data_vars:
             assert np.array_equal(a[name].values, b[name].values, equal_nan=True), name
+
+
+def test_a_slurm_cluster_whose_status_command_cannot_see_the_jobs_is_named() -> None:
+    """The workflow's onstart check (ringsim.slurm), on `scontrol show config` as clusters print it."""
+    from ringsim import slurm
+
+    none = {"AccountingStorageType": "accounting_storage/none", "MinJobAge": "300 sec"}
+    dbd = {"AccountingStorageType": "accounting_storage/slurmdbd", "MinJobAge": "300 sec"}
+    message = slurm.status_command_problem("sacct", none)
+    assert message and "keeps no accounting" in message and "--slurm-status-command squeue" in message
+    assert slurm.status_command_problem("squeue", none) is None
+    assert slurm.status_command_problem("sacct", dbd) is None and slurm.status_command_problem("squeue", dbd) is None
+    # squeue forgets a job after MinJobAge; below 3 first intervals the executor itself falls back to sacct
+    short = {**none, "MinJobAge": "60 sec"}
+    message = slurm.status_command_problem("squeue", short, init_seconds=40)
+    assert message and "MinJobAge = 60 s" in message and ">= 120" in message
+    assert slurm.status_command_problem("squeue", short, init_seconds=15) is None
+    assert slurm.status_command_problem("sacct", {}) is None  # scontrol did not answer: sbatch will say why

@@ -152,6 +152,17 @@ INVALID: list[tuple[str, Callable[[dict[str, Any]], None], list[str]]] = [
     ("values_without_dim", _drop(EXP, "friction", "dim"), ["'experiments.friction.dim'", "missing"]),
     ("sample_every_beyond_orbits", _set("run", "sample_every", value=5), ["sample_every", "(0, orbits]"]),
     ("audit_not_a_boolean", _set("run", "audit", value="yes"), ["'run.audit'", "'yes'"]),
+    # what Table 4 reads, refused at planning rather than after every run (issue 27)
+    (
+        "sizes_without_the_power_law_table4_reads",
+        _set(EXP, "sizes", "values", 1, "label", value="q3"),
+        ["'experiments.sizes.values'", "Table 4", "'power_law'", "['identical', 'q3']"],
+    ),
+    (
+        "table4_value_not_a_power_law",
+        _set(EXP, "sizes", "values", 1, "set", value={"tau": 0.3}),
+        ["'experiments.sizes.values'", "sizes.law = 'identical'", "power_law"],
+    ),
 ]
 
 

@@ -46,10 +46,14 @@ TABLES = ["table1", "table2", "table3", "table4"]
 FIGURES = [f"fig{k:02d}" for k in range(1, 14)]
 
 
-def snakemake(workdir: Path, *args: str, timeout: float = 600) -> subprocess.CompletedProcess[str]:
+def snakemake(
+    workdir: Path, *args: str, timeout: float = 600, env: dict[str, str] | None = None
+) -> subprocess.CompletedProcess[str]:
     """`snakemake -s workflow/Snakefile --directory workdir ARGS` run in workdir; stdout and stderr captured."""
     cmd = [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "--directory", str(workdir), *args]
-    return subprocess.run(cmd, cwd=workdir, env=ENV, capture_output=True, text=True, timeout=timeout, check=False)
+    return subprocess.run(
+        cmd, cwd=workdir, env=env or ENV, capture_output=True, text=True, timeout=timeout, check=False
+    )
 
 
 def output(proc: subprocess.CompletedProcess[str]) -> str:
@@ -121,9 +125,12 @@ def test_lint(tmp_path: Path) -> None:
 
 
 def test_slurm_profile_dry_run(tmp_path: Path) -> None:
-    """The cluster profile plans the survey with its account, partition and the runs' own time and memory."""
+    """The cluster profile plans the survey with the account and partition of the environment (the cluster's
+    defaults without them) and the runs' own time and memory."""
     profile = ROOT / "workflow" / "profiles" / "slurm"
-    text = ok(snakemake(tmp_path, "--configfile", str(SMOKE_YAML), "--workflow-profile", str(profile), "-n"))
+    site = {**ENV, "RINGSIM_SLURM_ACCOUNT": "ringsim", "RINGSIM_SLURM_PARTITION": "compute"}
+    args = ("--configfile", str(SMOKE_YAML), "--workflow-profile", str(profile), "-n")
+    text = ok(snakemake(tmp_path, *args, env=site))
     assert f"Using workflow specific profile {profile}" in text
     plan = survey.load(SMOKE_YAML, SCHEMA)
     stats = job_stats(text)
@@ -153,6 +160,10 @@ def test_slurm_profile_dry_run(tmp_path: Path) -> None:
             assert "cpus_per_task=1" in resources
         if job["rule"] == "gather":
             assert "mem_mb=8000," in job["resources"] and "runtime=60," in job["resources"]
+    bare = {k: v for k, v in ENV.items() if not k.startswith("RINGSIM_SLURM_")}
+    for job in planned_jobs(ok(snakemake(tmp_path, *args, env=bare))):
+        if job["rule"] == "simulate":
+            assert "slurm_account=," in job["resources"] and "slurm_partition=," in job["resources"]
     assert not (tmp_path / "results").exists()
 
 
@@ -319,6 +330,13 @@ def test_smoke_outputs_exist(smoke_results: Path) -> None:
     assert accuracy["study"] == "accuracy" and accuracy["size"] == SMOKE["bench"]["accuracy"]["size"]
     assert accuracy["survey_estimate"]["runs"] == PAPER_RUNS  # the paper survey's core-hours, from config/paper.yaml
     assert (smoke_results / "report.html").stat().st_size > 0
+    # the movie: one frame per snapshot of the aggregates run it names, the run chosen as movie.py says
+    from PIL import Image
+
+    about = json.loads((smoke_results / "figures" / "movie.json").read_text(encoding="utf-8"))
+    assert about["run"] in plan.run_files("aggregates")
+    with Image.open(smoke_results / "figures" / "movie.gif") as gif:
+        assert gif.n_frames == about["frames"] == len(about["times"]) >= 2
 
 
 DISTANCE_COLUMNS = [
@@ -428,6 +446,8 @@ def test_smoke_report_holds_every_table_and_figure(smoke_results: Path) -> None:
     page = (smoke_results / "report.html").read_text(encoding="utf-8")
     # Figs. 1-13, accuracy against cost, the fraction of seeds that accrete
     assert len(re.findall(r'<img\b[^>]*\bsrc="data:image/png;base64,', page)) == 15
+    gif = base64.b64encode((smoke_results / "figures" / "movie.gif").read_bytes()).decode("ascii")
+    assert 'id="movie"' in page and f'src="data:image/gif;base64,{gif}"' in page
     for figure in [*FIGURES, "accuracy_cost"]:
         data = base64.b64encode((smoke_results / "figures" / f"{figure}.png").read_bytes()).decode("ascii")
         assert f'src="data:image/png;base64,{data}"' in page, f"{figure} is not the embedded image"
@@ -529,6 +549,38 @@ def test_smoke_report_renders_in_a_browser(smoke_results: Path, tmp_path: Path) 
     assert float(np.mean(pixels < 0.5)) > 0.005, "the rendered report shows almost no text"
 
 
+@pytest.mark.parametrize("width", [1280, 1024])
+def test_smoke_report_fits_a_browser_window(smoke_results: Path, tmp_path: Path, width: int) -> None:
+    """At the window width, every figure loaded, the page does not scroll sideways and every table fits its box,
+    so no column hides behind a scroll bar (tests/report_layout.js measures the rendered page)."""
+    import html as html_module
+
+    browser = next((shutil.which(n) for n in ("chromium", "chromium-browser") if shutil.which(n)), None)
+    if browser is None:
+        pytest.skip("headless Chromium (`chromium` on PATH) is not installed: .ci/run installs it")
+    page = (smoke_results / "report.html").read_text(encoding="utf-8")
+    script = (ROOT / "tests" / "report_layout.js").read_text(encoding="utf-8")
+    probe = tmp_path / "report.html"
+    probe.write_text(page.replace("</body>", f"<script>{script}</script></body>"), encoding="utf-8")
+    proc = subprocess.run(
+        [browser, "--headless", "--no-sandbox", "--disable-gpu", f"--user-data-dir={tmp_path}/p"]
+        + [f"--window-size={width},900", "--virtual-time-budget=10000", "--dump-dom", probe.as_uri()],
+        capture_output=True,
+        text=True,
+        timeout=180,
+        check=False,
+    )
+    found = re.findall(r'<pre id="ringsim-layout">(.*?)</pre>', proc.stdout, re.S)
+    assert proc.returncode == 0 and found, proc.stderr[-3000:]
+    layout = json.loads(html_module.unescape(found[-1]))
+    assert len(layout["images"]) >= len(FIGURES) and all(i["loaded"] for i in layout["images"]), layout["images"]
+    assert layout["pageWidth"] <= layout["viewport"], f"the page scrolls sideways: {layout}"
+    tables = layout["tables"]
+    assert len(tables) >= len(TABLES)
+    wider = [t for t in tables if t["tableRight"] > t["boxRight"] + 1 or t["boxRight"] > layout["viewport"]]
+    assert not wider, f"tables wider than their box at {width} px: {wider}"
+
+
 # --------------------------------------------------------------------------------------------------------------------
 # The full survey's plan
 
@@ -559,6 +611,6 @@ def test_paper_dry_run_job_count(paper_dry_run: tuple[subprocess.Popen[str], Pat
     assert returncode == 0, text[-6000:]
     stats = job_stats(text)
     assert stats["simulate"] == PAPER_RUNS
-    assert stats["gather"] == stats["analyse"] == 12 + 5  # DESIGN.md section 7's and the 5 knob experiments
+    assert stats["gather"] == stats["analyse"] == 12 + 5  # the paper's 12 experiments and the 5 knob experiments
     assert (stats["table"], stats["figure"], stats["report"], stats["bench"], stats["all"]) == (4, 13, 1, 1, 1)
     assert (stats["accuracy_cost"], stats["figure_accuracy_cost"]) == (1, 1)

@@ -258,7 +258,7 @@ def restitution_errors(scene: Scene, speeds: Sequence[float], axes: Sequence[str
     approaching along each axis; the target is the restitution law at the exact normal speed of the touch.
     Returns {"max_error", "impacts": [{axis, speed, eps, target, error, steps}]}."""
     pair = two_body_scene(scene)
-    rows = []
+    rows: list[dict[str, Any]] = []
     for axis in axes:
         for speed in speeds:
             hit = impact(pair, radii=(pair.sizes.radius,) * 2, speed=float(speed), axis=axis)

@@ -234,7 +234,7 @@ def gather(files: Sequence[str], experiment: Mapping[str, Any], survey: Mapping[
     scalars = {name: np.full(shape, math.nan) for name in RUN_SCALARS}
     source = np.full(shape, "", dtype=object)
     summaries: dict[tuple[int, int, int], dict[str, Any]] = {}
-    series: dict[tuple[int, int, int], dict[str, FloatArray]] = {}
+    series: dict[tuple[int, int, int], dict[str, npt.NDArray[Any]]] = {}
     times_all: set[float] = set()
     renyi_coords: tuple[Any, Any] | None = None
     size_edges = None
@@ -348,13 +348,15 @@ def _units(name: str) -> str:
 # Accretion distances
 
 
-def accretion_distances(a_km: Sequence[float], accreted: npt.ArrayLike) -> tuple[float, float]:
+def accretion_distances(
+    a_km: Sequence[float] | npt.NDArray[np.float64], accreted: npt.ArrayLike
+) -> tuple[float, float]:
     """ "Accretion begins": the smallest distance at which at least one seed accretes; "continuous accretion":
-    the smallest distance from which every seed at it and at every larger distance accretes (DESIGN section 7).
+    the smallest distance from which every seed at it and at every larger distance accretes (the paper's Table 2).
     `accreted` (A, S) holds 1/0 per distance and seed, NaN where a seed was not run. NaN when there is none."""
     a = np.asarray(a_km, dtype=np.float64)
     acc = np.asarray(accreted, dtype=np.float64)
-    have = np.isfinite(acc).any(axis=1)
+    have = np.asarray(np.isfinite(acc).any(axis=1), dtype=bool)
     any_acc = np.array([np.nanmax(row) > 0.5 if h else False for row, h in zip(acc, have, strict=True)])
     all_acc = np.array([np.nanmin(row) > 0.5 if h else False for row, h in zip(acc, have, strict=True)])
     begins = float(a[have & any_acc].min()) if np.any(have & any_acc) else math.nan
@@ -367,7 +369,11 @@ def accretion_distances(a_km: Sequence[float], accreted: npt.ArrayLike) -> tuple
 
 
 def bootstrap_distances(
-    a_km: Sequence[float], accreted: npt.ArrayLike, samples: int, confidence: float, seed: int
+    a_km: Sequence[float] | npt.NDArray[np.float64],
+    accreted: npt.ArrayLike,
+    samples: int,
+    confidence: float,
+    seed: int,
 ) -> dict[str, float]:
     """:func:`accretion_distances` with intervals from resampling the seeds at every distance with replacement.
     Returns begins/continuous with _lo/_hi (the central `confidence` interval; NaN for a bound that falls where
@@ -512,9 +518,9 @@ def analyse(ds: Any, bootstrap: Mapping[str, Any]) -> Any:
             dims=("value",),
         )
     coords = {name: ds[name] for name in ds.coords if set(ds[name].dims) <= {"value", "a_km"}}
-    result = xr.Dataset(data_vars=out, coords=coords, attrs=dict(ds.attrs))
-    result.attrs["bootstrap_json"] = json.dumps(dict(bootstrap), sort_keys=True)
-    return result
+    analysis = xr.Dataset(data_vars=out, coords=coords, attrs=dict(ds.attrs))
+    analysis.attrs["bootstrap_json"] = json.dumps(dict(bootstrap), sort_keys=True)
+    return analysis
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -571,7 +577,7 @@ def accretion_deviation(ds: Any, reference: str, steady_a_km: float | None = Non
     for i, label in enumerate(labels):
         both = (n[i] > 0) & (n[r] > 0)
         c_dev, c_dev_se, c_p = steady(i)
-        p_values = [fisher_p(i, k) for k in np.flatnonzero(both)]
+        p_values = [fisher_p(i, int(k)) for k in np.flatnonzero(both)]
         cost = seconds_per_run(i)
         rows.append(
             {

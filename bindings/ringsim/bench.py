@@ -244,7 +244,7 @@ KNOBS: tuple[Knob, ...] = (
         "stepping scheme",
         "stepping",
         ("paper", "fast"),
-        "paper",  # the reference every speed-up is validated against (DESIGN.md section 4)
+        "paper",  # the reference every speed-up is validated against (docs/performance.md)
         ("eps_n", "eps_n_change", "energy", "aggregate_spin", "c_total"),
     ),
     Knob(

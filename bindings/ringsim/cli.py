@@ -321,6 +321,17 @@ def onsets_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def animate_command(args: argparse.Namespace) -> int:
+    """A run file's snapshots as a movie (ringsim.animate)."""
+    from . import animate
+
+    if Path(args.output).exists() and not args.force:
+        raise ValueError(f"-o {args.output} exists: add --force to overwrite it")
+    drawn = animate.animate(args.run_file, args.output, fps=args.fps, size_px=args.size)
+    print(f"{args.output}: {drawn['frames']} frames, t = {drawn['times'][0]:g}-{drawn['times'][-1]:g} orbits")
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="ringsim", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -433,6 +444,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     on.add_argument("--samples", type=int, default=2000, help="bootstrap resamples (default 2000)")
     on.add_argument("--seed", type=int, default=1, help="of the bootstrap (default 1)")
     on.set_defaults(run=onsets_command)
+    an = sub.add_parser("animate", help="a run file's snapshots as a movie: GIF, or MP4 where ffmpeg is installed")
+    an.add_argument("run_file", help="a netCDF file of `ringsim run`")
+    an.add_argument("-o", "--output", required=True, help="the movie: NAME.gif or NAME.mp4")
+    an.add_argument("--fps", type=float, default=4.0, help="frames (snapshots) per second (default %(default)g)")
+    an.add_argument("--size", type=int, default=480, help="the movie's side in pixels (default %(default)d)")
+    an.add_argument("--force", action="store_true", help="overwrite an existing movie")
+    an.set_defaults(run=animate_command)
     v = sub.add_parser(
         "validate-fast",
         help="fast against paper mode over seeds: observables (Welch's t-test) and accretion counts",

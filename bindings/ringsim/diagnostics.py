@@ -1,4 +1,4 @@
-"""Diagnostics of a shearing-box state (Karjalainen & Salo 2004, Section 3; DESIGN.md section 5).
+"""Diagnostics of a shearing-box state (Karjalainen & Salo 2004, Section 3; docs/model.md).
 
 All quantities are SI (m, s, kg) in the rotating frame of the box: x radial, y along the orbit, z vertical,
 the box ``[-L/2, L/2)²`` shear-periodic in x and periodic in y (see :class:`Box`). Times of sample series

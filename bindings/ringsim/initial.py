@@ -50,12 +50,12 @@ def _lattice(kind: str, extent: float) -> FloatArray:
         pts = np.stack([i[even], j[even], k[even]], axis=1).astype(np.float64) / math.sqrt(2.0)
     elif kind == "hcp":
         # triangular layers of unit side, stacked A B A B at height sqrt(2/3); B shifted to the triangle centres
-        i, j, k = np.meshgrid(np.arange(-2 * m, 2 * m + 1), np.arange(-2 * m, 2 * m + 1), np.arange(-m, m + 1))
-        i, j, k = (a.ravel().astype(np.float64) for a in (i, j, k))
-        b = np.mod(k, 2)
-        x = i + 0.5 * j + 0.5 * b
-        y = (math.sqrt(3.0) / 2.0) * j + (math.sqrt(3.0) / 6.0) * b
-        z = math.sqrt(2.0 / 3.0) * k
+        grid = np.meshgrid(np.arange(-2 * m, 2 * m + 1), np.arange(-2 * m, 2 * m + 1), np.arange(-m, m + 1))
+        col, row, layer = (a.ravel().astype(np.float64) for a in grid)
+        b = np.mod(layer, 2)
+        x = col + 0.5 * row + 0.5 * b
+        y = (math.sqrt(3.0) / 2.0) * row + (math.sqrt(3.0) / 6.0) * b
+        z = math.sqrt(2.0 / 3.0) * layer
         pts = np.stack([x, y, z], axis=1)
     else:
         raise ValueError(f"lattice = {kind!r} is not allowed: must be one of {', '.join(LATTICES)}")

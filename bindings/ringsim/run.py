@@ -611,7 +611,8 @@ class Progress:
     def __init__(self, total: float, stream: TextIO | None = None) -> None:
         self.total, self.stream = total, stream or sys.stderr
         self.tty = self.stream.isatty()
-        self.start, self.start_orbits, self.last_logged = time.monotonic(), None, -1
+        self.start, self.last_logged = time.monotonic(), -1
+        self.start_orbits: float | None = None
 
     def __call__(self, orbits: float) -> None:
         if self.start_orbits is None:

@@ -159,7 +159,8 @@ def _build(kind: type, data: Mapping[str, Any], prefix: str) -> Any:
     values = {}
     for name, value in data.items():
         sub = hints[name]
-        values[name] = _build(sub, value, f"{prefix}{name}.") if dataclasses.is_dataclass(sub) else value
+        nested = dataclasses.is_dataclass(sub)
+        values[name] = _build(typing.cast(type, sub), value, f"{prefix}{name}.") if nested else value
     return kind(**values)
 
 
@@ -206,7 +207,7 @@ def _core_value(name: str, kind: Any, value: Any) -> Any:
 
 
 def _fill(target: Any, source: Any, prefix: str) -> None:
-    hints = _type_hints(type(source))
+    hints = _type_hints(type(source))  # type: ignore[arg-type]  # a class is hashable; mypy's type[Any] is not
     for f in dataclasses.fields(source):
         name, value = prefix + f.name, getattr(source, f.name)
         if dataclasses.is_dataclass(value):

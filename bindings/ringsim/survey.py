@@ -47,6 +47,61 @@ class ConfigError(ValueError):
 
 
 # --------------------------------------------------------------------------------------------------------------------
+# What each output of the report rests on: read by the Snakemake rules, the table, figure and report scripts
+
+TABLES = ("table1", "table2", "table3", "table4")
+FIGURES = tuple(f"fig{k:02d}" for k in range(1, 14))
+# The experiments each table and figure rests on (its inputs, and the runs and CPU-hours it reports).
+TABLE_EXPERIMENTS: dict[str, tuple[str, ...]] = {
+    "table1": ("omega0", "gravity_dt", "particles"),
+    "table2": ("restitution", "friction", "sizes", "optical_depth"),
+    "table3": ("restitution", "friction", "optical_depth"),
+    "table4": ("sizes",),
+}
+FIGURE_EXPERIMENTS: dict[str, tuple[str, ...]] = {
+    "fig01": ("snapshots",),
+    "fig02": ("snapshots",),
+    "fig03": ("standard",),
+    "fig04": ("standard",),
+    "fig05": ("snapshots",),
+    "fig06": ("density",),
+    "fig07": ("omega0", "gravity_dt", "particles"),
+    "fig08": ("restitution", "friction"),
+    "fig09": ("sizes",),
+    "fig10": ("optical_depth",),
+    "fig11": ("optical_depth",),
+    "fig12": ("aggregates",),
+    "fig13": ("gravity_method",),
+}
+# Figures drawn from particle snapshots read the experiment's run files themselves.
+FIGURE_RUNS = {"fig01": "snapshots", "fig02": "snapshots", "fig05": "snapshots", "fig12": "aggregates"}
+# The report's movie shows a run of this experiment (workflow/scripts/movie.py chooses which).
+MOVIE_EXPERIMENT = "aggregates"
+# Table 4 is the steady state of the size distribution: the sizes experiment's value of this label, a power law.
+SIZE_DISTRIBUTION_VALUE = "power_law"
+
+
+def _check_table_needs(survey: Survey) -> None:
+    """What a table reads that the schema cannot express, refused at planning rather than after every run."""
+    if survey.config["survey"] == "table2":
+        return  # Table 2 only: no Table 4
+    sizes = survey.experiments["sizes"]
+    labels = [v.label for v in sizes.values]
+    if SIZE_DISTRIBUTION_VALUE not in labels:
+        raise ConfigError(
+            f"config key 'experiments.sizes.values': Table 4 reads the value labelled '{SIZE_DISTRIBUTION_VALUE}' "
+            f"(a power-law size distribution); the labels here are {labels}"
+        )
+    value = sizes.value(SIZE_DISTRIBUTION_VALUE)
+    law = survey.point_run("sizes", value.label, value.a_km[0], 1).scene.sizes.law
+    if law != "power_law":
+        raise ConfigError(
+            f"config key 'experiments.sizes.values': the value '{SIZE_DISTRIBUTION_VALUE}' that Table 4 reads has "
+            f"sizes.law = {law!r}; it must set sizes.law: power_law"
+        )
+
+
+# --------------------------------------------------------------------------------------------------------------------
 # Validation against the schema
 
 
@@ -461,6 +516,7 @@ def plan(config: Mapping[str, Any]) -> Survey:
                         shared, settings=_with_renyi(shared.settings, settings)
                     )
                 survey.sources[run.run_id] = by_identity[identity]
+    _check_table_needs(survey)
     return survey
 
 

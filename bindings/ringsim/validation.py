@@ -77,7 +77,7 @@ def _summaries(scene: Scene, settings: RunSettings, workdir: Path) -> dict[str, 
         audited = ("let_go_touches", "missed_contacts") if settings.audit and scene.stepping == "fast" else ()
         counters = {k: float(ds.attrs[f"counter_{k}"]) for k in ("deep_onsets", "fast_redos", *audited)}
     path.unlink()
-    out = {name: float(summary[name]) for name in OBSERVABLES}
+    out: dict[str, float | bool | None] = {name: float(summary[name]) for name in OBSERVABLES}
     accreted = float(summary["accreted_2"])
     out["accreted"] = None if math.isnan(accreted) else bool(accreted)  # None: a window too short to decide it
     out["wall_seconds"] = wall

@@ -6,38 +6,18 @@ import os
 from pathlib import Path
 
 EXPERIMENTS = list(SURVEY.experiments)
-TABLES = ["table1", "table2", "table3", "table4"]
-FIGURES = [f"fig{k:02d}" for k in range(1, 14)]
-
-# The experiments each table and figure rests on (for its inputs and for the runs and CPU-hours it reports).
-TABLE_EXPERIMENTS = {
-    "table1": ["omega0", "gravity_dt", "particles"],
-    "table2": ["restitution", "friction", "sizes", "optical_depth"],
-    "table3": ["restitution", "friction", "optical_depth"],
-    "table4": ["sizes"],
-}
-FIGURE_EXPERIMENTS = {
-    "fig01": ["snapshots"],
-    "fig02": ["snapshots"],
-    "fig03": ["standard"],
-    "fig04": ["standard"],
-    "fig05": ["snapshots"],
-    "fig06": ["density"],
-    "fig07": ["omega0", "gravity_dt", "particles"],
-    "fig08": ["restitution", "friction"],
-    "fig09": ["sizes"],
-    "fig10": ["optical_depth"],
-    "fig11": ["optical_depth"],
-    "fig12": ["aggregates"],
-    "fig13": ["gravity_method"],
-}
+TABLES = list(ringsim_survey.TABLES)
+FIGURES = list(ringsim_survey.FIGURES)
+# The experiments each table and figure rests on, and the figures that read run files (ringsim.survey).
+TABLE_EXPERIMENTS = {name: list(exps) for name, exps in ringsim_survey.TABLE_EXPERIMENTS.items()}
+FIGURE_EXPERIMENTS = {name: list(exps) for name, exps in ringsim_survey.FIGURE_EXPERIMENTS.items()}
+FIGURE_RUNS = ringsim_survey.FIGURE_RUNS
+MOVIE_EXPERIMENT = ringsim_survey.MOVIE_EXPERIMENT
 # The experiments whose per-run onsets a Table 2 survey summarises (results/onsets/), standard first.
 ONSET_EXPERIMENTS = [name for name in ["standard", *TABLE_EXPERIMENTS["table2"]] if name in SURVEY.experiments]
 # The per-run summaries of the Table 2 survey at paper fidelity, committed under reports/table2/ (the report's
 # paper-fidelity rows); the standard row's figure needs standard.csv.
 FIDELITY_SUMMARIES = sorted(p.name for p in Path(workflow.basedir, "..", "reports", "table2").glob("*.csv"))
-# Figures drawn from particle snapshots read the run files themselves.
-FIGURE_RUNS = {"fig01": "snapshots", "fig02": "snapshots", "fig05": "snapshots", "fig12": "aggregates"}
 
 
 wildcard_constraints:

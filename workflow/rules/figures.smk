@@ -46,3 +46,23 @@ rule figure_accuracy_cost:
         "../envs/ringsim.yaml"
     script:
         "../scripts/accuracy_figure.py"
+
+
+# A movie of the snapshots of one accreting run (the aggregates experiment's first to accrete), as Figs. 2 and 4.
+
+
+rule movie:
+    input:
+        runs=lambda wc: SURVEY.run_files(MOVIE_EXPERIMENT),
+    output:
+        movie="results/figures/movie.gif",
+        about="results/figures/movie.json",
+    log:
+        "results/logs/figures/movie.log",
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    conda:
+        "../envs/ringsim.yaml"
+    script:
+        "../scripts/movie.py"

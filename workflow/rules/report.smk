@@ -14,12 +14,14 @@ rule report:
         runs=[run.path for run in SURVEY.runs.values()],
         captions=[
             workflow.source_path(f"../../reports/captions/{item}.md")
-            for item in TABLES + FIGURES + ["accuracy_cost", "onset_fraction"]
+            for item in TABLES + FIGURES + ["accuracy_cost", "onset_fraction", "movie"]
         ],
         template=workflow.source_path("../../reports/template.html"),
         fidelity=[workflow.source_path(f"../../reports/table2/{name}") for name in FIDELITY_SUMMARIES],
         onset_figure="results/figures/onset_fraction.png",
         reference_table2=workflow.source_path("../../reports/reference/table2.csv"),
+        movie="results/figures/movie.gif",
+        movie_about="results/figures/movie.json",
     output:
         "results/report.html",
     log:

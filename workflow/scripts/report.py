@@ -8,14 +8,13 @@ and the configuration and provenance of the survey.
 The page is reports/template.html with its $placeholders filled in.
 
 Outside Snakemake, in a folder whose results/ holds a finished survey (the experiments of each item are those of
-workflow/rules/common.smk, TABLE_EXPERIMENTS and FIGURE_EXPERIMENTS):
+ringsim.survey, TABLE_EXPERIMENTS and FIGURE_EXPERIMENTS):
   python workflow/scripts/report.py --results results --config config/config.yaml -o results/report.html
   python workflow/scripts/report.py --results /tmp/smokerun/results --config config/smoke.yaml \\
       --figures /tmp/some_pngs --bench /tmp/bench.json --accuracy /tmp/accuracy.json -o /tmp/report.html
 """
 
 import argparse
-import ast
 import base64
 import datetime
 import html
@@ -107,15 +106,6 @@ def caption(captions_dir: Path, name: str) -> tuple[str, str]:
         if path.is_file():
             return markdown(path.read_text(encoding="utf-8"))
     raise FileNotFoundError(f"no caption {name}.md or {name}.txt in {captions_dir}")
-
-
-def common_mapping(name: str) -> dict[str, list[str]]:
-    """A dict literal of workflow/rules/common.smk (for a script run on its own)."""
-    text = (REPO / "workflow" / "rules" / "common.smk").read_text(encoding="utf-8")
-    match = re.search(rf"^{name}\s*=\s*(\{{.*?^\}})", text, re.S | re.M)
-    if not match:
-        raise SystemExit(f"report.py: {name} not found in workflow/rules/common.smk")
-    return dict(ast.literal_eval(match.group(1)))
 
 
 def first_existing(candidates: Sequence[str | Path], probe: str, what: str) -> Path:
@@ -287,6 +277,27 @@ def figure_section(
         f"<figcaption>{text}</figcaption>\n</figure>\n{survey.rests_on(experiments, label, reduced)}\n</section>"
     )
     return heading, body
+
+
+MOVIE_HEADING = "A run to watch"
+
+
+def movie_section(gif: Path, captions_dir: Path, label: str) -> str:
+    """The movie of workflow/scripts/movie.py with what it shows and why it was chosen (movie.json beside it)."""
+    data = gif.read_bytes()
+    if not data.startswith((b"GIF87a", b"GIF89a")):
+        raise ValueError(f"{gif} is not a GIF file")
+    about = json.loads(gif.with_suffix(".json").read_text(encoding="utf-8"))
+    title, text = caption(captions_dir, "movie")
+    uri = "data:image/gif;base64," + base64.b64encode(data).decode("ascii")
+    run = Path(about["run"])
+    shown = "/".join(run.parts[-3:])
+    return (
+        f'<section class="item" id="movie">\n<h3>{MOVIE_HEADING}</h3>\n<figure>\n'
+        f'<img src="{uri}" alt="{esc(title)}">\n<figcaption><strong>{esc(title)}.</strong> {text} '
+        f"This one: {esc(shown)} of the {esc(label)} at a = {about['a_km']:,.0f} km, {about['frames']} snapshots "
+        f"({esc(about['why'])}).</figcaption>\n</figure>\n</section>"
+    )
 
 
 FIDELITY_HEADING = "Table 2 at the paper's fidelity"
@@ -826,6 +837,7 @@ def write_report(
     fidelity: Sequence[str] = (),
     onset_figure: str | None = None,
     reference_csv: str | None = None,
+    movie: str | None = None,
 ) -> None:
     with logged(log) as logger:
         captions_dir = first_existing([*captions_dirs, REPO / "reports" / "captions"], "fig01.md", "captions")
@@ -917,6 +929,9 @@ def write_report(
             )
             parts.append(html_text)
             entries.append((figure, heading))
+        if movie:
+            parts.append(movie_section(Path(movie), captions_dir, label))
+            entries.append(("movie", MOVIE_HEADING))
         parts.append("</section>")
         body.append("\n".join(parts))
         contents.append(("figures", "Figures", entries))
@@ -1010,6 +1025,7 @@ def main() -> None:
             list(sm.input.fidelity),
             sm.input.onset_figure,
             sm.input.reference_table2,
+            sm.input.movie,
         )
         return
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -1027,14 +1043,14 @@ def main() -> None:
     parser.add_argument("--template", default=str(REPO / "reports" / "template.html"), help="the page skeleton")
     parser.add_argument("-o", "--output", help="the report (default: RESULTS/report.html)")
     args = parser.parse_args()
-    from ringsim.survey import survey_info
+    from ringsim.survey import FIGURE_EXPERIMENTS, TABLE_EXPERIMENTS, survey_info
 
     plan = plan_from_config(args.config)
     results = Path(args.results)
     tables_dir = Path(args.tables) if args.tables else results / "tables"
     figures_dir = Path(args.figures) if args.figures else results / "figures"
-    table_experiments = common_mapping("TABLE_EXPERIMENTS")
-    figure_experiments = common_mapping("FIGURE_EXPERIMENTS")
+    table_experiments = {name: list(exps) for name, exps in TABLE_EXPERIMENTS.items()}
+    figure_experiments = {name: list(exps) for name, exps in FIGURE_EXPERIMENTS.items()}
     write_report(
         [str(tables_dir / f"{t}.{ext}") for t in table_experiments for ext in ("csv", "html")],
         [str(figures_dir / f"{f}.png") for f in figure_experiments],
@@ -1053,6 +1069,8 @@ def main() -> None:
         args.accuracy_figure or str(figures_dir / "accuracy_cost.png"),
         sorted(str(p) for p in (REPO / "reports" / "table2").glob("*.csv")),
         str(figures_dir / "onset_fraction.png"),
+        None,
+        str(figures_dir / "movie.gif") if (figures_dir / "movie.gif").is_file() else None,
     )
 
 

@@ -7,17 +7,15 @@ results/tables/tableN.html (one <table> with its caption: a fragment the report 
   table3  steady state of identical particles at survey.steady_state.a_km: restitution, friction, optical_depth
   table4  steady state of the size distribution (sizes, value power_law) at that distance
 
-Outside Snakemake (a table reads the experiments workflow/rules/common.smk gives it in TABLE_EXPERIMENTS):
+Outside Snakemake (a table reads the experiments ringsim.survey.TABLE_EXPERIMENTS gives it):
   python workflow/scripts/tables.py table2 --results results                # -> results/tables/table2.{csv,html}
   python workflow/scripts/tables.py table4 --results /tmp/smokerun/results --out /tmp/tables
 """
 
 import argparse
-import ast
 import html
 import json
 import math
-import re
 import sys
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -28,6 +26,8 @@ _sm = globals().get("snakemake")
 sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__).resolve().parent))
 
 from _script import REPO, logged  # noqa: E402
+
+from ringsim.survey import SIZE_DISTRIBUTION_VALUE, TABLE_EXPERIMENTS  # noqa: E402
 
 G = 6.674e-11  # gravitational constant, m^3 kg^-1 s^-2
 PAPER = "Karjalainen &amp; Salo (2004)"
@@ -126,15 +126,6 @@ def same_label(ours: str, paper: str) -> bool:
         return float(ours) == float(paper)
     except ValueError:
         return False
-
-
-def common_mapping(name: str) -> dict[str, list[str]]:
-    """A dict literal of workflow/rules/common.smk (TABLE_EXPERIMENTS), for a script run on its own."""
-    text = (REPO / "workflow" / "rules" / "common.smk").read_text(encoding="utf-8")
-    match = re.search(rf"^{name}\s*=\s*(\{{.*?^\}})", text, re.S | re.M)
-    if not match:
-        raise SystemExit(f"tables.py: {name} not found in workflow/rules/common.smk")
-    return dict(ast.literal_eval(match.group(1)))
 
 
 def read_reference(reference_dir: str | Path, name: str) -> list[dict[str, str]]:
@@ -509,7 +500,7 @@ def _mean_sem(values: Any) -> tuple[float, float, int]:
     return float(v.mean()), sem, int(v.size)
 
 
-def sizes_rows(dataset: Any, analysis: Any, a_km: float, value: str = "power_law") -> list[dict[str, Any]]:
+def sizes_rows(dataset: Any, analysis: Any, a_km: float, value: str = SIZE_DISTRIBUTION_VALUE) -> list[dict[str, Any]]:
     if value not in [str(v) for v in dataset["value"].values]:
         raise ValueError(f"the sizes dataset has no value {value!r} (values: {list(dataset['value'].values)})")
     at = nearest_a(analysis.sel(value=[value]), a_km)
@@ -567,7 +558,7 @@ def sizes_html(rows: Sequence[Mapping[str, Any]], analysis: Any, dataset: Any, s
     seeds = rows[0]["n_seeds"]
     rest, _ = rests_on({"sizes": analysis}, f"; the rows use the {seeds} power-law runs at {at:,} km")
     coords = {
-        k: str(dataset[f"value_sizes_{k}"].sel(value="power_law").item())
+        k: str(dataset[f"value_sizes_{k}"].sel(value=SIZE_DISTRIBUTION_VALUE).item())
         for k in ("q", "r_min", "r_max")
         if f"value_sizes_{k}" in dataset.coords
     }
@@ -707,7 +698,7 @@ def main() -> None:
     parser.add_argument("--out", help="where tableN.csv and tableN.html go (default: RESULTS/tables)")
     parser.add_argument("--reference-dir", default=str(REPO / "reports" / "reference"), help="the paper's values")
     args = parser.parse_args()
-    experiments = common_mapping("TABLE_EXPERIMENTS")[args.table]
+    experiments = TABLE_EXPERIMENTS[args.table]
     results = Path(args.results)
     out = Path(args.out) if args.out else results / "tables"
     write_table(
