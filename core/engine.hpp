@@ -202,11 +202,12 @@ class Engine final : public Simulation {
   void set_audit(bool on) override { audit_ = on; }
   bool audit() const override { return audit_; }
 
-  void gravity_field(Vec3Array& acc, Vec3Array& jerk) override {
+  std::int64_t gravity_field(Vec3Array& acc, Vec3Array& jerk) override {
     acc.setZero(st_.size(), 3);
     jerk.setZero(st_.size(), 3);
     if constexpr (Gravity::enabled)
-      direct_gravity(st_, box_, time(), gravity_.r_grav, true, gravity_.mixed, gravity_.scratch, acc, jerk);
+      return direct_gravity(st_, box_, time(), gravity_.r_grav, true, gravity_.mixed, gravity_.scratch, acc, jerk);
+    return 0;
   }
 
  private:

@@ -62,8 +62,9 @@ class Simulation {
   virtual void restore(const Checkpoint& c) = 0;
   // The contact onsets since the last call (pair, normal speed), oldest first.
   virtual std::vector<ImpactEvent> drain_impacts() = 0;
-  // Gravity acceleration (m s^-2) and jerk (m s^-3) at the current state (zero without gravity).
-  virtual void gravity_field(Vec3Array& acc, Vec3Array& jerk) = 0;
+  // Gravity acceleration (m s^-2) and jerk (m s^-3) at the current state (zero without gravity); returns the
+  // pairs the sum examined (not counted in counters(): a probe, not a step).
+  virtual std::int64_t gravity_field(Vec3Array& acc, Vec3Array& jerk) = 0;
   // Fast mode's audit, off unless asked (about twice fast mode's time): after every RK4 step of a fast step, the
   // listed pairs the gap test let go are checked at the free particles' exact positions, and at each attempt's end
   // every overlapping pair of particles (a cell grid) against the neighbour list (Counters::let_go_touches, once

@@ -295,7 +295,14 @@ def test_speed_study_times_the_gravity_sums_alone_once_per_refresh() -> None:
     sim.advance(5)
     state = (sim.positions.copy(), sim.velocities.copy(), sim.spins.copy())
     kept = tuple(a.copy() for a in state)
-    seconds = gravity_alone(scene, state, min_seconds=0.01)
-    assert 0.0 < seconds < 0.01
+    timed = gravity_alone(scene, state, batches=3)
+    assert 0.0 < timed["thread_seconds"] < 0.01 and 0.0 < timed["wall_seconds"] < 0.01
+    # the pairs one refresh examines: every pair within R_grav, and no more than all the pairs
+    sim = Simulation(scene)
+    sim.set_state(*state)
+    separations = np.linalg.norm(state[0][:, None, :] - state[0][None, :, :], axis=-1)
+    assert np.count_nonzero(np.triu(separations < 12.0, 1)) <= timed["pairs"] <= 60 * 59 // 2
     for a, b in zip(state, kept, strict=True):
         np.testing.assert_array_equal(a, b)
+    with pytest.raises(ValueError, match="batches must be >= 1"):
+        sim.time_gravity(batches=0)

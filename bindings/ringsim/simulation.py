@@ -148,3 +148,9 @@ class Simulation:
         """(acceleration m/s², jerk m/s³) of self-gravity at the current state."""
         acc, jerk = self._sim.gravity_field()
         return acc, jerk
+
+    def time_gravity(self, batches: int = 15, min_seconds: float = 0.003) -> dict[str, float]:
+        """The gravity refresh of the current state timed as ../shared/limit's reference kernels are: the minimum
+        over batches of this thread's CPU seconds per refresh (`thread_seconds`), the median wall seconds
+        (`wall_seconds`), and the pairs one refresh examines (`pairs`)."""
+        return dict(self._sim.time_gravity(batches, min_seconds))

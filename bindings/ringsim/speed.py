@@ -129,20 +129,13 @@ def _timed(scene: Scene, state: tuple[Any, Any, Any], orbits: float) -> dict[str
     }
 
 
-def gravity_alone(scene: Scene, state: tuple[Any, Any, Any], min_seconds: float = 0.2) -> float:
-    """Seconds per refresh of the self-gravity sums alone (force and jerk, eq. A.5) on `state`, the median of
-    three timings of at least min_seconds / 3 each."""
+def gravity_alone(scene: Scene, state: tuple[Any, Any, Any], batches: int = 15) -> dict[str, float]:
+    """One refresh of the self-gravity sums alone (force and jerk, eq. A.5) on `state`, timed in C++ as
+    ../shared/limit's grav_bench times its kernels: `thread_seconds`, the minimum over batches of at least 3 ms of
+    this thread's CPU time, beside `wall_seconds`, the median wall time; and the `pairs` it examines."""
     sim = Simulation(scene)
     sim.set_state(*state)
-    sim.gravity_field()  # sizes the scratch and sorts the rows once, as a running simulation has
-    timings = []
-    for _ in range(3):
-        count, start = 0, time.perf_counter()
-        while (elapsed := time.perf_counter() - start) < min_seconds / 3 or count < 2:
-            sim.gravity_field()
-            count += 1
-        timings.append(elapsed / count)
-    return statistics.median(timings)
+    return sim.time_gravity(batches=batches, min_seconds=0.003)
 
 
 def refreshes_per_orbit(scene: Scene) -> float:
@@ -191,7 +184,7 @@ def speed_study(settings: SpeedSettings | None = None, memory: bool = True) -> d
             warm_orbits = settings.warm_orbits_130 if name == "a = 130 000 km" else 0.002
             state = _prepared(scene, warm_orbits)
         samples: dict[str, list[dict[str, float]]] = {mode: [] for mode in MODES}
-        gravity_samples: dict[str, list[float]] = {precision: [] for precision in GRAVITY_PRECISIONS}
+        gravity_samples: dict[str, list[dict[str, float]]] = {precision: [] for precision in GRAVITY_PRECISIONS}
         for _ in range(settings.repeats):
             for mode, values in MODES.items():
                 samples[mode].append(_timed(scene.with_values(values), state, orbits))
@@ -206,15 +199,19 @@ def speed_study(settings: SpeedSettings | None = None, memory: bool = True) -> d
             ratio = statistics.median(p["s_per_orbit"] / r["s_per_orbit"] for p, r in pairs)
             row["modes"][mode] = {**runs[0], "s_per_orbit": median, "s_per_50_orbits": 50.0 * median, "speedup": ratio}
         refreshes = refreshes_per_orbit(scene)
-        examined = row["modes"]["paper"]["gravity_pairs_per_refresh"]
         paper = row["modes"]["paper"]["s_per_orbit"]
         row["gravity_alone"] = {}
-        for precision, per_refresh in gravity_samples.items():
-            per_orbit = statistics.median(per_refresh) * refreshes
+        for precision, timings in gravity_samples.items():
+            wall = statistics.median(t["wall_seconds"] for t in timings)
+            cpu = min(t["thread_seconds"] for t in timings)  # as the reference kernels are timed
+            examined = timings[0]["pairs"]
+            per_orbit = wall * refreshes
             row["gravity_alone"][precision] = {
                 "s_per_orbit": per_orbit,
                 "s_per_50_orbits": 50.0 * per_orbit,
-                "ns_per_pair": 1e9 * statistics.median(per_refresh) / examined,
+                "ns_per_pair": 1e9 * wall / examined,
+                "ns_per_pair_cpu": 1e9 * cpu / examined,
+                "pairs_per_refresh": examined,
                 "paper_over": paper / per_orbit,  # the most any scheme at this ΔT and R_grav can gain over paper
             }
         rows[name] = row
@@ -255,7 +252,8 @@ def format_speed_table(result: dict[str, Any]) -> str:
             f"{name}: gravity sums alone (the floor of any mode at this dT and R_grav) "
             + ", ".join(
                 f"{precision} {g['s_per_orbit']:.3f} s/orbit = {g['s_per_50_orbits']:.1f} s/50 orb, "
-                f"{g['ns_per_pair']:.2f} ns per examined pair, paper mode {g['paper_over']:.2f}x that"
+                f"{g['ns_per_pair_cpu']:.2f} ns per examined pair in thread CPU time (minimum over batches; "
+                f"wall median {g['ns_per_pair']:.2f}), paper mode {g['paper_over']:.2f}x that"
                 for precision, g in row["gravity_alone"].items()
             )
         )

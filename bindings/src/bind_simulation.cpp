@@ -4,8 +4,14 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <time.h>
+
 #include <algorithm>
+#include <chrono>
+#include <limits>
 #include <optional>
+#include <stdexcept>
+#include <vector>
 
 #include "bindings.hpp"
 #include "simulation.hpp"
@@ -15,6 +21,7 @@ namespace py = pybind11;
 namespace ringsim::bindings {
 
 py::dict derived_dict(const Setup& s);
+py::dict time_gravity(Simulation& s, int batches, double min_seconds);
 
 namespace {
 
@@ -271,7 +278,54 @@ void export_simulation(py::module_& m) {
             s.gravity_field(acc, jerk);
             return py::make_tuple(acc, jerk);
           },
-          "(acceleration m/s^2, jerk m/s^3) of self-gravity at the current state.");
+          "(acceleration m/s^2, jerk m/s^3) of self-gravity at the current state.")
+      .def("time_gravity", &time_gravity, py::arg("batches") = 15, py::arg("min_seconds") = 0.003,
+           "The gravity refresh timed as ../shared/limit's reference kernels are: refreshes of the current state in "
+           "batches of at least min_seconds of this thread's CPU time, the minimum over batches per refresh "
+           "(thread_seconds) beside the median wall time (wall_seconds), and the pairs one refresh examines.");
+}
+
+namespace {
+
+double thread_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+}  // namespace
+
+// Thread CPU time excludes the intervals another job holds the core (the machines are shared); the minimum over
+// batches is the least disturbed one.
+py::dict time_gravity(Simulation& s, int batches, double min_seconds) {
+  if (batches < 1 || !(min_seconds > 0.0) || min_seconds > 60.0)
+    throw std::invalid_argument("time_gravity: batches must be >= 1 and min_seconds within (0, 60]");
+  Vec3Array acc, jerk;
+  const std::int64_t pairs = s.gravity_field(acc, jerk);  // sizes the scratch and sorts the rows, as a run has
+  int reps = 1;
+  for (;;) {  // refreshes per batch: at least min_seconds of CPU time
+    const double t0 = thread_seconds();
+    for (int r = 0; r < reps; ++r) s.gravity_field(acc, jerk);
+    if (thread_seconds() - t0 >= min_seconds || reps >= (1 << 20)) break;
+    reps *= 2;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> wall;
+  for (int b = 0; b < batches; ++b) {
+    const auto w0 = std::chrono::steady_clock::now();
+    const double t0 = thread_seconds();
+    for (int r = 0; r < reps; ++r) s.gravity_field(acc, jerk);
+    best = std::min(best, (thread_seconds() - t0) / reps);
+    wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count() / reps);
+  }
+  std::nth_element(wall.begin(), wall.begin() + static_cast<std::ptrdiff_t>(wall.size() / 2), wall.end());
+  py::dict out;
+  out["thread_seconds"] = best;
+  out["wall_seconds"] = wall[wall.size() / 2];
+  out["pairs"] = pairs;
+  out["refreshes_per_batch"] = reps;
+  out["batches"] = batches;
+  return out;
 }
 
 }  // namespace ringsim::bindings

@@ -1,0 +1,79 @@
+// A head-on impact of two particles in free space (no tidal terms, no gravity): the contact force realises the
+// constant law's epsilon_n, and the spring's overlap and the momentum behave as the closed forms say.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <string>
+
+#include "restitution.hpp"
+#include "scene.hpp"
+#include "simulation.hpp"
+
+namespace {
+
+struct HeadOn {
+  double eps;          // realised post/pre normal speed ratio
+  double momentum_x;   // m/s: the velocity sum after (identical masses; zero before)
+  double max_overlap;  // largest overlap seen, over the undamped spring's 2v/omega0
+};
+
+HeadOn head_on(double eps_target, const std::string& integrator) {
+  ringsim::SceneConfig scene;
+  scene.n_particles = 2;
+  scene.frame = "inertial";
+  scene.tau = 1e-4;  // a box of ~250 m: the pair meets no image
+  scene.integrator = integrator;
+  scene.gravity.enabled = false;
+  scene.impacts.restitution = "constant";
+  scene.impacts.eps_n = eps_target;
+  const double v = 1e-3;  // m/s each, a typical ring impact speed
+  ringsim::InitialParticles particles{{-1.05, 0, 0, 1.05, 0, 0}, {v, 0, 0, -v, 0, 0}, {1.0, 1.0}, {}};
+  auto sim = ringsim::make_simulation(scene, &particles);
+  double before = 2 * v, max_overlap = 0;
+  for (int k = 0; k < 200000; ++k) {
+    sim->advance(1);
+    const auto& st = sim->state();
+    const double gap = st.pos(1, 0) - st.pos(0, 0) - 2.0;
+    max_overlap = std::max(max_overlap, -gap);  // m
+    if (max_overlap > 0.0 && gap > 0.01) break;  // touched, then separated: flying apart freely
+  }
+  const auto& st = sim->state();
+  const double undamped = before / sim->setup().omega0;  // m: the peak overlap of an undamped linear spring
+  return {(st.vel(1, 0) - st.vel(0, 0)) / before, st.vel(0, 0) + st.vel(1, 0), max_overlap / undamped};
+}
+
+// The peak of xi'' + 2 g xi' + xi = 0, xi(0) = 0, xi'(0) = 1 (time in 1/omega0), over the undamped peak 1: the
+// closed forms of the under-, critically and overdamped oscillator, maximised on a fine grid of the first 4 units.
+double damped_peak(double g) {
+  auto xi = [g](double t) {
+    if (g < 1.0) {
+      const double w = std::sqrt(1.0 - g * g);
+      return std::exp(-g * t) * std::sin(w * t) / w;
+    }
+    if (g == 1.0) return t * std::exp(-t);
+    const double s = std::sqrt(g * g - 1.0);
+    return (std::exp((-g + s) * t) - std::exp((-g - s) * t)) / (2.0 * s);
+  };
+  double peak = 0.0;
+  for (int k = 1; k <= 400000; ++k) peak = std::max(peak, xi(k * 1e-5));
+  return peak;
+}
+
+}  // namespace
+
+TEST_CASE("a head-on impact realises the constant law's restitution") {
+  for (const char* integrator : {"rk4_onset", "rk4_split"}) {
+    for (double eps : {0.9, 0.5, 0.1}) {
+      const HeadOn hit = head_on(eps, integrator);
+      INFO(std::string(integrator), " eps_n = ", eps, ": realised ", hit.eps, ", peak overlap ", hit.max_overlap);
+      // RK4 at 50 steps per impact: measured 4e-5 relative at eps_n = 0.9, less below
+      CHECK(hit.eps == doctest::Approx(eps).epsilon(2e-4));
+      CHECK(std::abs(hit.momentum_x) < 1e-15);  // equal and opposite forces
+      // the compression phase is the damped oscillator's (the dashpot pushes until the peak); steps of
+      // (pi/omega0)/50 sample its peak to within 1 - (pi/50)^2/8 = 5e-4
+      CHECK(hit.max_overlap == doctest::Approx(damped_peak(ringsim::damping_for_restitution(eps))).epsilon(1e-3));
+    }
+  }
+}
