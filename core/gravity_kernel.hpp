@@ -103,7 +103,8 @@ struct RowSum {
 
 // Adds the pairs (i, j), j in [begin, end), to row i's sums and to the rows j. Two loops, the geometry of each
 // pair (into g's pair buffers) and then the sums: one loop holding all of it keeps more values live than AVX2 has
-// registers (measured: 0.84 of the one loop's time on Zen 3), the same operations in the same order either way.
+// registers (measured: 0.84 of the one loop's time on Zen 3), the same operations in the same order either way;
+// double on AVX-512 takes the one loop (below).
 template <bool WithJerk, XImage Image, class Real>
 void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& row, std::size_t begin,
              std::size_t end) {
@@ -133,6 +134,60 @@ void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& ro
   // loop's time). Double keeps its remainder loop, and so its results bit for bit.
   constexpr std::size_t lanes = std::is_same_v<Real, float> ? vector_lanes<Real>() : 1;
   const std::size_t stop = begin + (end - begin + lanes - 1) / lanes * lanes;
+#if defined(__AVX512F__)
+  // Double on AVX-512, whose 32 vector registers hold a whole pair: one loop, the same operations in the same order
+  // as the two below (so the same bits), without the pair buffers' stores and loads: 0.85 of their time at N = 5000
+  // (AMD EPYC, Zen 4). Mixed precision, with twice the lanes, stays as fast in two loops.
+  if constexpr (std::is_same_v<Real, double>) {
+    const Real xi = row.xi, yi = row.yi, zi = row.zi, ri = row.ri;
+    const Real vxi = row.vxi, vyi = row.vyi, vzi = row.vzi, mi = row.mi;
+    Real sax = row.ax, say = row.ay, saz = row.az, sjx = row.jx, sjy = row.jy, sjz = row.jz;
+#pragma omp simd reduction(+ : sax, say, saz, sjx, sjy, sjz)
+    for (std::size_t j = begin; j < stop; ++j) {
+      Real dx = xi - x[j], dy = yi - y[j];
+      const Real dz = zi - z[j];
+      Real image_dvy = 0;
+      if constexpr (Image == XImage::any) {
+        image_dvy = ShearingBox::nearest_image(L, half, sh, dx, dy) * shear;
+      } else {
+        if constexpr (Image == XImage::left) {
+          dx += L;
+          dy -= sh;
+        }
+        ShearingBox::nearest_in_y(L, half, dy);
+      }
+      const Real r2 = dx * dx + dy * dy + dz * dz;
+      const Real reach = ri + r[j];
+      const Real inv = Real(1) / std::max(std::sqrt(r2), reach);
+      const Real inv_r3 = inv * inv * inv;
+      const Real w = r2 < rg2 ? G * inv_r3 : Real(0);
+      const Real wi = -w * m[j], wj = w * mi;
+      sax += wi * dx;
+      say += wi * dy;
+      saz += wi * dz;
+      ax[j] += wj * dx;
+      ay[j] += wj * dy;
+      az[j] += wj * dz;
+      if constexpr (WithJerk) {
+        const Real q = r2 < reach * reach ? Real(0) : inv * inv;
+        Real dvy = vyi - vy[j];
+        if constexpr (Image == XImage::any) dvy += image_dvy;
+        if constexpr (Image == XImage::left) dvy -= shear;
+        const Real dvx = vxi - vx[j], dvz = vzi - vz[j];
+        const Real radial = Real(3) * (dx * dvx + dy * dvy + dz * dvz) * q;
+        const Real ex = dvx - radial * dx, ey = dvy - radial * dy, ez = dvz - radial * dz;
+        sjx += wi * ex;
+        sjy += wi * ey;
+        sjz += wi * ez;
+        jx[j] += wj * ex;
+        jy[j] += wj * ey;
+        jz[j] += wj * ez;
+      }
+    }
+    row.ax = sax, row.ay = say, row.az = saz, row.jx = sjx, row.jy = sjy, row.jz = sjz;
+    return;
+  }
+#endif
   {
     const Real xi = row.xi, yi = row.yi, zi = row.zi, ri = row.ri;
 #pragma omp simd
