@@ -137,7 +137,9 @@ void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& ro
 #if defined(__AVX512F__)
   // Double on AVX-512, whose 32 vector registers hold a whole pair: one loop, the same operations in the same order
   // as the two below (so the same bits), without the pair buffers' stores and loads: 0.85 of their time at N = 5000
-  // (AMD EPYC, Zen 4). Mixed precision, with twice the lanes, stays as fast in two loops.
+  // (AMD EPYC, Zen 4). Mixed precision, with twice the lanes, stays as fast in two loops. The loop repeats the two
+  // loops' lines on purpose: the pair's geometry and sums factored into inline functions shared by both forms gave
+  // the same bits but slowed the mixed loops to 1.2-1.3 ns a pair from 1.0.
   if constexpr (std::is_same_v<Real, double>) {
     const Real xi = row.xi, yi = row.yi, zi = row.zi, ri = row.ri;
     const Real vxi = row.vxi, vyi = row.vyi, vzi = row.vzi, mi = row.mi;
