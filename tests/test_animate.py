@@ -129,3 +129,26 @@ def test_a_file_without_snapshots_is_named(tmp_path: Path) -> None:
     xr.Dataset({"T_acc": ((), 1.0)}).to_netcdf(path)
     with pytest.raises(ValueError, match=r"empty\.nc has no particle snapshots"):
         animate.animate(path, tmp_path / "movie.gif")
+
+
+def test_an_mp4_without_ffmpeg_is_refused_before_any_work(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.setattr(animate.shutil, "which", lambda name: None)
+    with pytest.raises(ValueError, match=r"MP4 needs ffmpeg on PATH .*\.gif needs nothing more"):
+        animate.animate(tmp_path / "nothing.nc", tmp_path / "movie.mp4")
+
+
+def test_an_mp4_has_one_frame_per_snapshot(tmp_path: Path) -> None:
+    import shutil
+
+    if shutil.which("ffmpeg") is None or shutil.which("ffprobe") is None:
+        pytest.skip("ffmpeg is not installed (apt-get install ffmpeg); the GIF needs nothing more")
+    movie = tmp_path / "two.mp4"
+    animate.write(animate.render(two_clumps(swap=True), size_px=160), movie, fps=4.0)
+    probe = subprocess.run(
+        ["ffprobe", "-v", "error", "-count_frames", "-select_streams", "v:0", "-show_entries", "stream=nb_read_frames"]
+        + ["-of", "csv=p=0", str(movie)],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert int(probe.stdout.strip()) == 2
