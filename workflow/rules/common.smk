@@ -9,8 +9,8 @@ EXPERIMENTS = list(SURVEY.experiments)
 TABLES = list(ringsim_survey.TABLES)
 FIGURES = list(ringsim_survey.FIGURES)
 # The experiments each table and figure rests on, and the figures that read run files (ringsim.survey).
-TABLE_EXPERIMENTS = {name: list(exps) for name, exps in ringsim_survey.TABLE_EXPERIMENTS.items()}
-FIGURE_EXPERIMENTS = {name: list(exps) for name, exps in ringsim_survey.FIGURE_EXPERIMENTS.items()}
+TABLE_EXPERIMENTS = ringsim_survey.TABLE_EXPERIMENTS
+FIGURE_EXPERIMENTS = ringsim_survey.FIGURE_EXPERIMENTS
 FIGURE_RUNS = ringsim_survey.FIGURE_RUNS
 MOVIE_EXPERIMENT = ringsim_survey.MOVIE_EXPERIMENT
 # The experiments whose per-run onsets a Table 2 survey summarises (results/onsets/), standard first.

@@ -1049,16 +1049,14 @@ def main() -> None:
     results = Path(args.results)
     tables_dir = Path(args.tables) if args.tables else results / "tables"
     figures_dir = Path(args.figures) if args.figures else results / "figures"
-    table_experiments = {name: list(exps) for name, exps in TABLE_EXPERIMENTS.items()}
-    figure_experiments = {name: list(exps) for name, exps in FIGURE_EXPERIMENTS.items()}
     write_report(
-        [str(tables_dir / f"{t}.{ext}") for t in table_experiments for ext in ("csv", "html")],
-        [str(figures_dir / f"{f}.png") for f in figure_experiments],
+        [str(tables_dir / f"{t}.{ext}") for t in TABLE_EXPERIMENTS for ext in ("csv", "html")],
+        [str(figures_dir / f"{f}.png") for f in FIGURE_EXPERIMENTS],
         [str(results / "analysis" / f"{name}.nc") for name in plan.experiments],
         args.bench or str(results / "bench" / "effects.json"),
         json.dumps(plan.config, sort_keys=True),
-        table_experiments,
-        figure_experiments,
+        TABLE_EXPERIMENTS,
+        FIGURE_EXPERIMENTS,
         [args.captions],
         [args.template],
         survey_info(plan),
