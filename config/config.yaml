@@ -64,8 +64,8 @@ experiments:
     description: surface friction with particle spins
     dim: k_f
     values:
-      - {label: "0", set: {friction.enabled: false}}
-      - {label: "0.1", set: {friction.enabled: true, friction.k_f: 0.1}}
+      - {label: "0", set: {friction.law: none}}
+      - {label: "0.1", set: {friction.law: coulomb, friction.k_f: 0.1}}
   sizes:
     description: >-
       identical 1 m particles against the power law dN/dr ~ r^-3 on 0.5-5 m (eq. 22), both at omega0/Omega = 200:
@@ -99,7 +99,7 @@ experiments:
         a_km: [164000, 176000, 189000]
   aggregates:
     description: aggregates with friction k_f = 0.1; spin and shape against r_p (Fig. 12)
-    set: {friction.enabled: true, friction.k_f: 0.1}
+    set: {friction.law: coulomb, friction.k_f: 0.1}
     run: {orbits: 16}
     a_km: [150000, 180000]
     seeds: 1
@@ -110,7 +110,7 @@ experiments:
       - {label: constant_0.001, set: {gravity.expansion: constant, gravity.dt_orbits: 0.001}}
       - {label: constant_0.005, set: {gravity.expansion: constant, gravity.dt_orbits: 0.005}}
       - {label: linear_0.005, set: {gravity.expansion: linear, gravity.dt_orbits: 0.005}}
-    set: {friction.enabled: true, friction.k_f: 0.1}
+    set: {friction.law: coulomb, friction.k_f: 0.1}
     run: {orbits: 16}
     a_km: [140000]
     seeds: 1

@@ -69,11 +69,11 @@ experiments:
     description: surface friction with particle spins
     dim: k_f
     values:
-      - {label: "0", set: {friction.enabled: false}}
-      - {label: "0.01", set: {friction.enabled: true, friction.k_f: 0.01}}
-      - {label: "0.05", set: {friction.enabled: true, friction.k_f: 0.05}}
-      - {label: "0.1", set: {friction.enabled: true, friction.k_f: 0.1}}
-      - {label: "0.5", set: {friction.enabled: true, friction.k_f: 0.5}}
+      - {label: "0", set: {friction.law: none}}
+      - {label: "0.01", set: {friction.law: coulomb, friction.k_f: 0.01}}
+      - {label: "0.05", set: {friction.law: coulomb, friction.k_f: 0.05}}
+      - {label: "0.1", set: {friction.law: coulomb, friction.k_f: 0.1}}
+      - {label: "0.5", set: {friction.law: coulomb, friction.k_f: 0.5}}
   sizes:
     description: identical 1 m particles against the power law dN/dr ~ r^-3 on 0.5-5 m (eq. 22)
     dim: sizes
@@ -109,7 +109,7 @@ experiments:
         a_km: {start: 151000, stop: 189000, step: 1000}
   aggregates:
     description: aggregates with friction k_f = 0.1 followed for 100 orbits; spin and shape against r_p (Fig. 12)
-    set: {friction.enabled: true, friction.k_f: 0.1}
+    set: {friction.law: coulomb, friction.k_f: 0.1}
     run: {orbits: 100}
     a_km: [137000, 140000, 145000, 150000, 160000, 170000, 180000, 190000, 200000]
     seeds: 3
@@ -121,7 +121,7 @@ experiments:
       - {label: constant_0.005, set: {gravity.expansion: constant, gravity.dt_orbits: 0.005}}
       - {label: linear_0.0025, set: {gravity.expansion: linear, gravity.dt_orbits: 0.0025}}
       - {label: linear_0.005, set: {gravity.expansion: linear, gravity.dt_orbits: 0.005}}
-    set: {friction.enabled: true, friction.k_f: 0.1}
+    set: {friction.law: coulomb, friction.k_f: 0.1}
     run: {orbits: 100}
     a_km: [140000]
     seeds: 1

@@ -13,9 +13,9 @@ $defs:
   dotted_overrides:
     description: >-
       Scene parameters by dotted key (e.g. friction.k_f: 0.1), applied on top of ringsim's Scene.standard();
-      see README "From Python" for every key. Unknown keys are refused when the scenes are built.
+      docs/parameters.md lists every key. The keys allowed are filled in from the core's parameter table when a
+      configuration is validated (ringsim.survey), so this file does not repeat them.
     type: object
-    propertyNames: {pattern: "^[a-z_]+(\\.[a-z_0-9]+)*$"}
     additionalProperties: {type: [number, string, boolean, "null"]}
     default: {}
   distances:
@@ -107,8 +107,9 @@ $defs:
         description: name of the varied quantity in run paths (<dim>~<value>) and in the datasets
       parameter:
         type: string
-        pattern: "^[a-z_]+(\\.[a-z_0-9]+)*$"
-        description: dotted scene key that plain values set (e.g. impacts.omega0_over_omega)
+        description: >-
+          dotted scene key that plain values set (e.g. impacts.omega0_over_omega; one of docs/parameters.md, filled
+          in from the core's parameter table when validated)
       values:
         type: array
         minItems: 1

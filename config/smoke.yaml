@@ -50,8 +50,8 @@ experiments:
   friction:
     dim: k_f
     values:
-      - {label: "0", set: {friction.enabled: false}}
-      - {label: "0.1", set: {friction.enabled: true, friction.k_f: 0.1}}
+      - {label: "0", set: {friction.law: none}}
+      - {label: "0.1", set: {friction.law: coulomb, friction.k_f: 0.1}}
   sizes:
     dim: sizes
     values:
@@ -71,7 +71,7 @@ experiments:
         set: {density: 450.0, sizes.radius: 2.0, gravity.r_grav: 20.0}
         a_km: [176000, 214000]
   aggregates:
-    set: {friction.enabled: true, friction.k_f: 0.1}
+    set: {friction.law: coulomb, friction.k_f: 0.1}
     run: {orbits: 3}
     a_km: [170000]
     seeds: 1
@@ -80,7 +80,7 @@ experiments:
     values:
       - {label: constant_0.005, set: {gravity.expansion: constant, gravity.dt_orbits: 0.005}}
       - {label: linear_0.005, set: {gravity.expansion: linear, gravity.dt_orbits: 0.005}}
-    set: {friction.enabled: true, friction.k_f: 0.1}
+    set: {friction.law: coulomb, friction.k_f: 0.1}
     a_km: [170000]
     seeds: 1
   steps_per_impact: {dim: steps_per_impact, parameter: steps_per_impact, values: [50, 100]}

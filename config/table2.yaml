@@ -41,11 +41,11 @@ experiments:
     description: surface friction with particle spins
     dim: k_f
     values:
-      - {label: "0", set: {friction.enabled: false, stepping: fast}}
-      - {label: "0.01", set: {friction.enabled: true, friction.k_f: 0.01}}
-      - {label: "0.05", set: {friction.enabled: true, friction.k_f: 0.05}}
-      - {label: "0.1", set: {friction.enabled: true, friction.k_f: 0.1}}
-      - {label: "0.5", set: {friction.enabled: true, friction.k_f: 0.5}}
+      - {label: "0", set: {friction.law: none, stepping: fast}}
+      - {label: "0.01", set: {friction.law: coulomb, friction.k_f: 0.01}}
+      - {label: "0.05", set: {friction.law: coulomb, friction.k_f: 0.05}}
+      - {label: "0.1", set: {friction.law: coulomb, friction.k_f: 0.1}}
+      - {label: "0.5", set: {friction.law: coulomb, friction.k_f: 0.5}}
   sizes:
     description: identical 1 m particles against the power law dN/dr ~ r^-3 on 0.5-5 m (eq. 22)
     dim: sizes

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
+#include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "box.hpp"
@@ -17,97 +20,89 @@ constexpr double pi = units::pi;
 
 double sphere_mass(double r, double density) { return density * 4.0 / 3.0 * pi * r * r * r; }
 
+// A validated choice's enum (the table in parameters.hpp says which values are allowed).
 template <class Enum, std::size_t N>
-Enum parse_choice(const std::string& name, const std::string& value, const char* const (&names)[N],
-                  const Enum (&values)[N]) {
-  std::string allowed = "must be one of";
-  for (std::size_t k = 0; k < N; ++k) {
-    if (value == names[k]) return values[k];
-    allowed += std::string(k ? ", '" : " '") + names[k] + "'";
-  }
-  refuse(name, "'" + value + "'", allowed);
+Enum to_enum(const std::string& value, const std::pair<const char*, Enum> (&names)[N]) {
+  for (const auto& [name, e] : names)
+    if (value == name) return e;
+  throw std::logic_error("choice '" + value + "' has no enum value");
 }
 
-constexpr double max_a_km = 1e7;      // km: Saturn's Hill sphere is ~6e7 km; beyond ~10^7 km the Sun's tide matters
-constexpr double min_radius = 1e-3;   // m: below a millimetre the model's ice spheres have no meaning
 constexpr double max_grid_bytes = 1 << 30;  // the contact search's cell grid (neighbours.cpp): refused above 1 GiB
 
-// A parameter that the switch `switch_name` = `switch_value` makes inert must keep its default: a value set there
-// would be recorded, given its own survey identity and ignored.
-template <class T>
-void require_inert(const std::string& name, const T& value, const T& fallback, const std::string& switch_name,
-                   const std::string& switch_value) {
-  if (value == fallback) return;
-  refuse(name, show_value(value),
-         "has no effect with " + switch_name + " = " + switch_value + ": leave it unset (default " +
-             show_value(fallback) + ") or change " + switch_name);
+// The table's allowed values (parameters.hpp), checked on one parameter's value.
+// A refusal's note: the unit and the table's doc, which says what the parameter is and why its bounds are there.
+std::string note(const ParameterSpec& p) {
+  const std::string unit = p.unit == std::string("1") ? "" : p.unit;
+  return unit.empty() ? p.doc : unit + "; " + p.doc;
 }
 
-void validate_inert(const SceneConfig& c) {
-  const SizeConfig sizes;
-  if (c.sizes.law == "identical") {
-    require_inert("sizes.r_min", c.sizes.r_min, sizes.r_min, "sizes.law", "'identical'");
-    require_inert("sizes.r_max", c.sizes.r_max, sizes.r_max, "sizes.law", "'identical'");
-    require_inert("sizes.q", c.sizes.q, sizes.q, "sizes.law", "'identical'");
-  } else {
-    require_inert("sizes.radius", c.sizes.radius, sizes.radius, "sizes.law", "'" + c.sizes.law + "'");
+void check_allowed(const ParameterSpec& p, double v) {
+  require_range(p.name, v, p.allowed.lo, p.allowed.hi, p.allowed.lo_closed, p.allowed.hi_closed, note(p));
+}
+void check_allowed(const ParameterSpec& p, std::int64_t v) {
+  const auto value = static_cast<double>(v);
+  if (value < p.allowed.lo || value > p.allowed.hi)
+    refuse(p.name, std::to_string(v),
+           "must be an integer with " + show(p.allowed.lo) + " <= " + p.name + " <= " + show(p.allowed.hi) + " (" +
+               note(p) + ")");
+}
+void check_allowed(const ParameterSpec& p, const std::optional<double>& v) {
+  if (v) check_allowed(p, *v);
+}
+void check_allowed(const ParameterSpec& p, const std::string& v) {
+  const std::string values = p.allowed.choices;
+  std::string allowed = "must be one of";
+  for (std::size_t start = 0, k = 0; start <= values.size(); ++k) {
+    const std::size_t end = std::min(values.find('|', start), values.size());
+    const std::string choice = values.substr(start, end - start);
+    if (v == choice) return;
+    allowed += std::string(k ? ", '" : " '") + choice + "'";
+    start = end + 1;
   }
-  const ImpactConfig impacts;
-  if (c.impacts.restitution == "bridges") {
-    require_inert("impacts.eps_n", c.impacts.eps_n, impacts.eps_n, "impacts.restitution", "'bridges'");
-  } else {
-    const std::string law = "'" + c.impacts.restitution + "'";
-    require_inert("impacts.v_c", c.impacts.v_c, impacts.v_c, "impacts.restitution", law);
-    require_inert("impacts.exponent", c.impacts.exponent, impacts.exponent, "impacts.restitution", law);
-    require_inert("impacts.floor", c.impacts.floor, impacts.floor, "impacts.restitution", law);
-  }
-  if (!c.friction.enabled)
-    require_inert("friction.k_f", c.friction.k_f, FrictionConfig{}.k_f, "friction.enabled", "false");
-  if (!c.gravity.enabled) {
-    const GravityConfig gravity;  // dt_orbits stays live: the RK4 step divides ΔT with gravity on or off
-    require_inert("gravity.r_grav", c.gravity.r_grav, gravity.r_grav, "gravity.enabled", "false");
-    require_inert("gravity.expansion", c.gravity.expansion, gravity.expansion, "gravity.enabled", "false");
-    require_inert("gravity.precision", c.gravity.precision, gravity.precision, "gravity.enabled", "false");
-  }
+  refuse(p.name, "'" + v + "'", allowed);
+}
+
+// The value of the choice named `name` (a switch of the table's live column).
+std::string choice_value(const SceneConfig& c, const std::string& name) {
+  std::string out;
+  visit_parameters(
+      [&](const ParameterSpec& p, const auto& v) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>)
+          if (p.name == name) out = v;
+      },
+      c);
+  return out;
+}
+
+// Every parameter within its allowed values where it is live, and at its default where its switch makes it inert.
+// The switches are checked first: whether a parameter is live depends on them.
+void validate_table(const SceneConfig& c) {
+  const SceneConfig defaults;
+  visit_parameters(
+      [&](const ParameterSpec& p, const auto& v) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>) check_allowed(p, v);
+      },
+      c);
+  visit_parameters(
+      [&](const ParameterSpec& p, const auto& v, const auto& fallback) {
+        const std::string switch_name = p.live.switch_name;
+        if (switch_name.empty()) return check_allowed(p, v);
+        const std::string on = choice_value(c, switch_name);
+        if (on == p.live.value) return check_allowed(p, v);
+        if (!(v == fallback))
+          refuse(p.name, show_value(v),
+                 "has no effect with " + switch_name + " = '" + on + "': leave it unset (default " +
+                     show_value(fallback) + ") or set " + switch_name + " = '" + p.live.value + "'");
+      },
+      c, defaults);
 }
 
 void validate_physics(const SceneConfig& c) {
-  require_range("planet_gm", c.planet_gm, 0.0, 1e22, false, true, "m^3 s^-2");
-  require_range("a_km", c.a_km, units::saturn_radius_km, max_a_km, false, true,
-                "km: outside Saturn's equatorial radius, and where its tide still dominates a local box");
-  if (c.n_particles < 2 || c.n_particles > 1000000)
-    refuse("n_particles", std::to_string(c.n_particles), "must be an integer with 2 <= n_particles <= 1000000");
-  if (c.seed < 0) refuse("seed", std::to_string(c.seed), "must be an integer >= 0");
-  require_range("density", c.density, 1.0, 1e5, true, true, "kg m^-3");
-  require_range("tau", c.tau, 0.0, 2.0, false, true, "dynamical optical depth; denser layers cannot be placed");
-  if (c.c_init) require_range("c_init", *c.c_init, 0.0, 1.0, true, true, "m s^-1");
-  require_range("steps_per_impact", c.steps_per_impact, 10.0, 1e5, true, true,
-                "RK4 steps per impact duration; fewer than 10 cannot resolve an impact");
+  validate_table(c);
   const auto& s = c.sizes;
-  if (s.law == "identical") {
-    require_range("sizes.radius", s.radius, min_radius, 1e4, true, true, "m");
-  } else if (s.law == "power_law") {
-    require_range("sizes.r_min", s.r_min, min_radius, 1e4, true, true, "m");
-    require_range("sizes.r_max", s.r_max, s.r_min, 1e4, false, true, "m, above sizes.r_min");
-    require_range("sizes.q", s.q, -10.0, 10.0, true, true);
-  } else {
-    refuse("sizes.law", "'" + s.law + "'", "must be one of 'identical', 'power_law'");
-  }
-  const auto& im = c.impacts;
-  require_range("impacts.omega0_over_omega", im.omega0_over_omega, 10.0, 1e6, true, true,
-                "an impact must be short against the orbital period");
-  if (im.restitution == "constant") {
-    require_range("impacts.eps_n", im.eps_n, 0.01, 1.0, true, true);
-  } else if (im.restitution == "bridges") {
-    require_range("impacts.v_c", im.v_c, 0.0, 1.0, false, true, "m s^-1");
-    require_range("impacts.exponent", im.exponent, -5.0, 0.0, true, false);
-    require_range("impacts.floor", im.floor, 0.01, 1.0, true, true);
-  } else {
-    refuse("impacts.restitution", "'" + im.restitution + "'", "must be one of 'constant', 'bridges'");
-  }
-  require_range("friction.k_f", c.friction.k_f, 0.0, 2.0, true, true);
-  require_range("gravity.dt_orbits", c.gravity.dt_orbits, 0.0, 0.05, false, true, "orbital periods");
-  validate_inert(c);
+  if (s.law == "power_law" && !(s.r_max > s.r_min))
+    refuse("sizes.r_max", show(s.r_max) + " m", "must exceed sizes.r_min = " + show(s.r_min) + " m");
 }
 
 void validate_particles(const SceneConfig& c, const InitialParticles& p) {
@@ -122,7 +117,7 @@ void validate_particles(const SceneConfig& c, const InitialParticles& p) {
   need("velocities", p.velocities.size(), 3 * n);
   if (!p.spins.empty()) need("spins", p.spins.size(), 3 * n);
   for (std::size_t i = 0; i < n; ++i)
-    require_range("radii[" + std::to_string(i) + "]", p.radii[i], min_radius, 1e4, true, true, "m");
+    require_range("radii[" + std::to_string(i) + "]", p.radii[i], min_radius, max_radius, true, true, "m");
   auto finite = [](const std::vector<double>& v, const char* name) {
     for (std::size_t k = 0; k < v.size(); ++k)
       if (!std::isfinite(v[k])) refuse(std::string(name) + "[" + std::to_string(k / 3) + "]", show(v[k]), "must be finite");
@@ -145,16 +140,18 @@ Setup make_setup(const SceneConfig& c, const InitialParticles* particles) {
   validate_physics(c);
   Setup s;
   s.config = c;
-  s.frame = parse_choice<Frame>("frame", c.frame, {"hill", "inertial"}, {Frame::hill, Frame::inertial});
-  s.expansion = parse_choice<Expansion>("gravity.expansion", c.gravity.expansion, {"constant", "linear"},
-                                        {Expansion::constant, Expansion::linear});
-  s.stepping = parse_choice<Stepping>("stepping", c.stepping, {"paper", "fast"}, {Stepping::paper, Stepping::fast});
-  s.integrator = parse_choice<Integrator>("integrator", c.integrator, {"rk4_split", "rk4_onset", "rk4"},
-                                          {Integrator::rk4_split, Integrator::rk4_onset, Integrator::rk4});
-  s.gravity_precision = parse_choice<GravityPrecision>("gravity.precision", c.gravity.precision, {"double", "mixed"},
-                                                       {GravityPrecision::double_, GravityPrecision::mixed});
-  s.restitution = c.impacts.restitution == "constant" ? RestitutionLaw::constant : RestitutionLaw::bridges;
-  s.size_law = c.sizes.law == "identical" ? SizeLaw::identical : SizeLaw::power_law;
+  s.frame = to_enum<Frame>(c.frame, {{"hill", Frame::hill}, {"inertial", Frame::inertial}});
+  s.expansion = to_enum<Expansion>(c.gravity.expansion, {{"constant", Expansion::constant}, {"linear", Expansion::linear}});
+  s.stepping = to_enum<Stepping>(c.stepping, {{"paper", Stepping::paper}, {"fast", Stepping::fast}});
+  s.integrator = to_enum<Integrator>(
+      c.integrator, {{"rk4_split", Integrator::rk4_split}, {"rk4_onset", Integrator::rk4_onset}, {"rk4", Integrator::rk4}});
+  s.gravity_precision = to_enum<GravityPrecision>(
+      c.gravity.precision, {{"double", GravityPrecision::double_}, {"mixed", GravityPrecision::mixed}});
+  s.restitution = to_enum<RestitutionLaw>(c.impacts.restitution,
+                                          {{"constant", RestitutionLaw::constant}, {"bridges", RestitutionLaw::bridges}});
+  s.size_law = to_enum<SizeLaw>(c.sizes.law, {{"identical", SizeLaw::identical}, {"power_law", SizeLaw::power_law}});
+  s.gravity_law = to_enum<GravityLaw>(c.gravity.law, {{"direct", GravityLaw::direct}, {"none", GravityLaw::none}});
+  s.friction_law = to_enum<FrictionLaw>(c.friction.law, {{"coulomb", FrictionLaw::coulomb}, {"none", FrictionLaw::none}});
 
   s.omega = std::sqrt(c.planet_gm / std::pow(c.a_km * units::km, 3));
   s.period = 2.0 * pi / s.omega;
@@ -215,7 +212,7 @@ Setup make_setup(const SceneConfig& c, const InitialParticles* particles) {
       refuse("a_km, density, sizes",
              show(c.a_km) + " km, " + show(c.density) + " kg m^-3, radii " + show(r_min) + "-" + show(r_max) + " m",
              std::string("give ") + what + " = " + show(value) + ", which must be finite and > 0");
-  if (c.gravity.enabled) {
+  if (s.gravity_law == GravityLaw::direct) {
     const double hi = std::min(0.5 * d.L, d.L - d.d_clump);
     if (!(c.gravity.r_grav > d.d_clump && c.gravity.r_grav < hi))
       refuse("gravity.r_grav", show(c.gravity.r_grav) + " m",

@@ -1,64 +1,14 @@
 #pragma once
-// A scene as the user states it (SceneConfig, physical units) and as the core runs it
+// A scene as the user states it (SceneConfig, physical units: parameters.hpp) and as the core runs it
 // (Setup: validated, enums resolved, numerical steps and box derived).
 
 #include <cstdint>
-#include <optional>
 #include <string>
 #include <vector>
 
-#include "units.hpp"
+#include "parameters.hpp"
 
 namespace ringsim {
-
-struct SizeConfig {
-  std::string law = "identical";  // "identical" | "power_law" (dN/dr ∝ r^-q, eq. 22)
-  double radius = 1.0;            // m, identical particles
-  double r_min = 0.5;             // m, power law
-  double r_max = 5.0;             // m, power law
-  double q = 3.0;                 // power-law index, 1
-};
-
-struct GravityConfig {
-  bool enabled = true;
-  double r_grav = 30.0;              // m, direct-summation cut-off radius (eq. 11)
-  double dt_orbits = 0.001;          // ΔT, orbital periods between gravity refreshes
-  std::string expansion = "linear";  // "constant" | "linear" (eq. 21, Appendix A)
-  std::string precision = "double";  // "double" | "mixed" (pair terms in single precision, see gravity.hpp)
-};
-
-struct ImpactConfig {
-  double omega0_over_omega = 400.0;   // ω0/Ω, spring frequency of eq. (14)-(15)
-  std::string restitution = "bridges";  // "constant" | "bridges" (eq. 19)
-  double eps_n = 0.5;                 // constant law: ε_n
-  double v_c = 7.7e-5;                // m s^-1, Bridges law scale (0.0077 cm/s)
-  double exponent = -0.234;           // Bridges law exponent
-  double floor = 0.25;                // Bridges law lower bound of ε_n
-};
-
-struct FrictionConfig {
-  bool enabled = false;  // integrates particle spins only when on
-  double k_f = 0.0;      // friction coefficient of eq. (16)
-};
-
-struct SceneConfig {
-  double planet_gm = units::saturn_gm;  // m^3 s^-2
-  double a_km = 130000.0;               // km, distance of the box from the planet
-  std::int64_t n_particles = 500;
-  double density = 900.0;               // kg m^-3, internal density
-  double tau = 0.25;                    // dynamical optical depth Σπr²/L²
-  std::int64_t seed = 0;
-  std::optional<double> c_init;         // m s^-1, initial velocity dispersion; default 2 r_max Ω
-  std::string frame = "hill";           // "hill" (eqs. 7-9) | "inertial" (no tidal/Coriolis terms)
-  double steps_per_impact = 50.0;       // RK4 steps per design impact duration π/ω0
-  std::string stepping = "fast";        // "fast" (engine.hpp: free particles in one exact step per ΔT) | "paper"
-  std::string integrator = "rk4_onset"; // "rk4_onset": onsets inside a step caught up at its end (onset.hpp) |
-                                        // "rk4_split": RK4 steps split at damped contact onsets (Engine::step) | "rk4"
-  SizeConfig sizes;
-  GravityConfig gravity;
-  ImpactConfig impacts;
-  FrictionConfig friction;
-};
 
 enum class Frame { hill, inertial };
 enum class Expansion { constant, linear };
@@ -67,6 +17,8 @@ enum class SizeLaw { identical, power_law };
 enum class Stepping { paper, fast };
 enum class GravityPrecision { double_, mixed };
 enum class Integrator { rk4, rk4_split, rk4_onset };
+enum class GravityLaw { none, direct };
+enum class FrictionLaw { none, coulomb };
 
 // Particles supplied by the caller instead of drawn from the seed (N×3 row-major, SI, rotating frame).
 struct InitialParticles {
@@ -100,6 +52,8 @@ struct Setup {
   Stepping stepping = Stepping::paper;
   GravityPrecision gravity_precision = GravityPrecision::double_;
   Integrator integrator = Integrator::rk4_onset;
+  GravityLaw gravity_law = GravityLaw::direct;
+  FrictionLaw friction_law = FrictionLaw::none;
   double omega = 0;         // s^-1
   double period = 0;        // s
   double omega0 = 0;        // s^-1, spring frequency

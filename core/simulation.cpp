@@ -11,7 +11,7 @@ namespace {
 // Each with_* function turns one runtime choice into a template argument.
 template <class Frame, class Gravity, class Restitution>
 std::unique_ptr<Simulation> with_friction(Setup s, ParticleState st, Frame f, Gravity g, Restitution r) {
-  if (s.config.friction.enabled) {
+  if (s.friction_law == FrictionLaw::coulomb) {
     const CoulombFriction friction{s.config.friction.k_f, 1.0 / (CoulombFriction::stop_steps * s.dt)};
     return std::make_unique<Engine<Frame, Gravity, Restitution, CoulombFriction>>(std::move(s), std::move(st), f,
                                                                                     std::move(g), r, friction);
@@ -33,7 +33,7 @@ std::unique_ptr<Simulation> with_restitution(Setup s, ParticleState st, Frame f,
 
 template <class Frame>
 std::unique_ptr<Simulation> with_gravity(Setup s, ParticleState st, Frame f) {
-  if (s.config.gravity.enabled) {
+  if (s.gravity_law == GravityLaw::direct) {
     DirectGravity g{s.config.gravity.r_grav, s.expansion == Expansion::linear,
                     s.gravity_precision == GravityPrecision::mixed, 0.0, {}, {}, {}};
     return with_restitution(std::move(s), std::move(st), f, std::move(g));

@@ -3,6 +3,8 @@
 // is allowed, and is thrown as std::invalid_argument (Python sees ValueError).
 
 #include <cmath>
+#include <cstdint>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -27,6 +29,8 @@ inline std::string show(double v) {
 
 inline std::string show_value(double v) { return show(v); }
 inline std::string show_value(const std::string& v) { return "'" + v + "'"; }
+inline std::string show_value(std::int64_t v) { return std::to_string(v); }
+inline std::string show_value(const std::optional<double>& v) { return v ? show(*v) : "unset"; }
 
 // Requires lo < v < hi (or ≤ where closed); NaN never passes.
 inline void require_range(const std::string& name, double v, double lo, double hi, bool lo_closed, bool hi_closed,

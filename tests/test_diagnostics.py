@@ -303,7 +303,7 @@ def test_box_of_simulation_matches_core_images():
     """Box.of(sim) has the core's shear offset: a pair planted 1 % overlapping through the x + L image, by our
     convention, at a nonzero time, feels the core's contact force M ω0² ξ (probe_acceleration, to rounding: 1e-6),
     and find_clumps reports ξ/(r_i + r_j) = 0.01; with the opposite offset it would find no overlap at all."""
-    scene = Scene(n_particles=2, tau=0.005, gravity=Gravity(enabled=False))
+    scene = Scene(n_particles=2, tau=0.005, gravity=Gravity(law="none"))
     sim = Simulation(scene, positions=[[-5, 0, 0], [5, 7, 0]], velocities=np.zeros((2, 3)), radii=[1.0, 1.0])
     sim.run(0.3)
     box = D.Box.of(sim)

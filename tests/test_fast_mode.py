@@ -34,12 +34,12 @@ def _both(scene: Scene, orbits: float) -> tuple[Simulation, Simulation]:
 SCENES = {
     "standard 130000 km": Scene.standard(),
     "aggregating 150000 km": Scene.standard(a_km=150_000.0),
-    "friction k_f = 0.5": Scene.standard(friction=Friction(enabled=True, k_f=0.5)),
+    "friction k_f = 0.5": Scene.standard(friction=Friction(law="coulomb", k_f=0.5)),
     "size distribution": Scene.standard(
         sizes=Sizes(law="power_law", r_min=0.5, r_max=2.0, q=3.0), n_particles=300, gravity=Gravity(r_grav=25.0)
     ),
     "constant eps, no gravity": Scene.standard(
-        gravity=Gravity(enabled=False), impacts=Impacts(restitution="constant", eps_n=0.5)
+        gravity=Gravity(law="none"), impacts=Impacts(restitution="constant", eps_n=0.5)
     ),
     "constant expansion": Scene.standard(gravity=Gravity(expansion="constant")),
     "plain RK4 contacts": Scene.standard(integrator="rk4"),
@@ -56,7 +56,7 @@ def test_short_horizon_equals_paper_mode(name):
     assert fast.counters["impacts"] == paper.counters["impacts"]
     assert np.max(np.abs(fast.positions - paper.positions)) / L <= 1e-8
     assert np.max(np.abs(fast.velocities - paper.velocities)) / np.max(np.abs(paper.velocities)) <= 1e-8
-    if scene.friction.enabled:
+    if scene.friction.law == "coulomb":
         assert np.max(np.abs(fast.spins - paper.spins)) <= 1e-8 * np.max(np.abs(paper.spins))
     c = fast.counters
     assert c["deep_onsets"] == 0 and paper.counters["deep_onsets"] == 0
@@ -65,7 +65,7 @@ def test_short_horizon_equals_paper_mode(name):
 
 def test_free_particles_follow_the_epicycle():
     """Two far-apart particles without gravity: every fast step is the exact solution of eqs. (7)-(9)."""
-    scene = Scene(n_particles=2, tau=1e-4, gravity=Gravity(enabled=False), stepping="fast")
+    scene = Scene(n_particles=2, tau=1e-4, gravity=Gravity(law="none"), stepping="fast")
     sim = Simulation(scene)
     omega = sim.derived["Omega"]
     pos = np.array([[3.0, 0.0, 0.5], [-40.0, 20.0, -0.2]])
@@ -95,7 +95,7 @@ def test_free_motion_under_linear_gravity_matches_rk4():
 def _pair_scene_and_state(gap: float, approach: float) -> tuple[Scene, np.ndarray, np.ndarray]:
     """Two 1 m particles side by side in x at centre distance 2 m + gap, both on the shear flow, the outer one
     moving towards the inner one at `approach` (m/s); no gravity, so the Hill terms alone curve their paths."""
-    scene = Scene(n_particles=2, tau=1e-4, gravity=Gravity(enabled=False), stepping="fast")
+    scene = Scene(n_particles=2, tau=1e-4, gravity=Gravity(law="none"), stepping="fast")
     omega = Simulation(scene).derived["Omega"]
     x = 2.0 + gap
     pos = np.array([[0.0, 0.0, 0.0], [x, 0.0, 0.0]])
@@ -216,7 +216,7 @@ def test_no_contact_is_met_late_over_a_run():
 
 def test_paper_mode_counts_no_deep_onsets_but_placed_overlaps():
     """The deep-onset counter itself: zero in paper mode, one for a pair placed overlapping."""
-    sim = Simulation(Scene(n_particles=2, frame="inertial", tau=1e-4, gravity=Gravity(enabled=False)))
+    sim = Simulation(Scene(n_particles=2, frame="inertial", tau=1e-4, gravity=Gravity(law="none")))
     sim.set_state(np.array([[0.0, 0.0, 0.0], [1.99, 0.0, 0.0]]), np.zeros((2, 3)), np.zeros((2, 3)))
     sim.advance(1)
     assert sim.counters["deep_onsets"] == 1
@@ -334,7 +334,7 @@ def test_absurd_speed_stops_naming_the_particle():
     v = np.zeros((5, 3))
     v[3, 0] = 1e308
     sim = Simulation(
-        Scene(n_particles=5, tau=0.01, gravity=Gravity(enabled=False)),
+        Scene(n_particles=5, tau=0.01, gravity=Gravity(law="none")),
         positions=positions,
         velocities=v,
         radii=np.ones(5),

@@ -219,7 +219,7 @@ def test_zero_friction_is_no_friction_ring() -> None:
     """A self-gravitating shearing-box run (200 particles, 0.25 orbits, dozens of impacts) gives bit-identical
     positions and velocities with friction enabled at k_f = 0 and with friction off; spins stay zero."""
     runs = []
-    for friction in (Friction(enabled=False), Friction(enabled=True, k_f=0.0)):
+    for friction in (Friction(), Friction(law="coulomb", k_f=0.0)):
         scene = Scene(n_particles=200, a_km=140_000.0, gravity=Gravity(r_grav=20.0), friction=friction)
         sim = Simulation(scene)
         sim.run(0.25)
@@ -251,7 +251,7 @@ def test_sliding_settles_without_chatter() -> None:
     probe = friction_scene(k_f, eps_n=eps_n, tau=1e-3)
     d0 = probe.derived
     dt_max = math.pi / d0["omega0"] / 50.0
-    gravity = Gravity(enabled=True, r_grav=10.0, dt_orbits=0.5 * dt_max / d0["period"])
+    gravity = Gravity(law="direct", r_grav=10.0, dt_orbits=0.5 * dt_max / d0["period"])
     scene = friction_scene(k_f, eps_n=eps_n, tau=1e-3, gravity=gravity)
     der = scene.derived
     assert der["steps_per_gravity"] == 1

@@ -96,11 +96,11 @@ STEPS_BEFORE = 1500  # ~0.035 orbits: s(t)/L = 1.5 Omega dt STEPS_BEFORE ~ 0.35 
 def scene_for(case: str, **gravity_overrides) -> Scene:
     """Standard scene with r_grav in the middle of the window of eq. (11) for the drawn radii."""
     kw = SIZE_CASES[case]
-    probe = Scene(n_particles=N_RANDOM, seed=3, gravity=Gravity(enabled=False), **kw)
+    probe = Scene(n_particles=N_RANDOM, seed=3, gravity=Gravity(law="none"), **kw)
     d = probe.derived
     lo, hi = d["D_clump"], min(0.5 * d["L"], d["L"] - d["D_clump"])
     assert lo < hi
-    gravity: dict[str, Any] = dict(r_grav=0.5 * (lo + hi)) if gravity_overrides.get("enabled", True) else {}
+    gravity: dict[str, Any] = dict(r_grav=0.5 * (lo + hi)) if gravity_overrides.get("law", "direct") == "direct" else {}
     gravity.update(gravity_overrides)
     return Scene(n_particles=N_RANDOM, seed=3, gravity=Gravity(**gravity), **kw)
 
@@ -501,7 +501,7 @@ def test_gravity_off_has_no_field_and_same_step(dt_orbits):
     """A scene with gravity disabled has a zero gravity field, no gravity work and no pair potential in
     its energy, and the same RK4 step (and steps per gravity interval) as the gravity-on scene."""
     on = scene_for("identical", dt_orbits=dt_orbits)
-    off = scene_for("identical", dt_orbits=dt_orbits, enabled=False)
+    off = scene_for("identical", dt_orbits=dt_orbits, law="none")
     d_on, d_off = on.derived, off.derived
     assert d_off["dt"] == d_on["dt"]
     assert d_off["steps_per_gravity"] == d_on["steps_per_gravity"]

@@ -84,7 +84,7 @@ def aggregate_scene(
         tau=tau_for_box_side(n, RADIUS, L),
         sizes=Sizes(radius=RADIUS),
         gravity=Gravity(r_grav=r_grav, dt_orbits=dt_orbits, expansion=expansion),
-        friction=Friction(enabled=friction, k_f=K_F if friction else 0.0),
+        friction=Friction(law="coulomb", k_f=K_F) if friction else Friction(),
     )
 
 
@@ -108,7 +108,7 @@ def aggregate_sim(
         common_velocity=common_velocity,
     )
     pos, vel = into_box(pos, vel, d["L"], omega)
-    spins = friction_spins(n, omega, spin0) if scene.friction.enabled else None
+    spins = friction_spins(n, omega, spin0) if scene.friction.law == "coulomb" else None
     return Simulation(scene, positions=pos, velocities=vel, radii=radii, spins=spins)
 
 
@@ -153,7 +153,7 @@ def sample(sim: Simulation) -> Sample:
     mem = cl.labels == 0
     args = (cl.unwrapped[mem], cl.unwrapped_velocities[mem], sim.spins[mem], sim.masses[mem], sim.radii[mem], omega)
     by_l = aggregate_properties(*args, use_spins=False)
-    by_spin = aggregate_properties(*args, use_spins=True) if sim.scene.friction.enabled else by_l
+    by_spin = aggregate_properties(*args, use_spins=True) if sim.scene.friction.law == "coulomb" else by_l
     pos = cl.unwrapped[mem]
     return Sample(
         orbits=sim.orbits,
@@ -258,7 +258,7 @@ def libration_constants(sim: Simulation) -> Libration:
     d = sim.derived
     pos, m, r = np.array(sim.positions), np.array(sim.masses), np.array(sim.radii)
     rel = pos - (m @ pos) / m.sum()
-    own = 0.4 * float(np.sum(m * r**2)) if sim.scene.friction.enabled else 0.0  # co-rotating members
+    own = 0.4 * float(np.sum(m * r**2)) if sim.scene.friction.law == "coulomb" else 0.0  # co-rotating members
     c_zz = float(np.sum(m * (rel[:, 0] ** 2 + rel[:, 1] ** 2))) + own
     b_minus_a = float(np.sum(m * (rel[:, 0] ** 2 - rel[:, 1] ** 2)))
     sep = rel[:, None, :] - rel[None, :, :]

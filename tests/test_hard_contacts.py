@@ -158,7 +158,7 @@ def elastic_energy_error(
         n_particles=n,
         tau=tau,
         frame="hill",
-        gravity=Gravity(enabled=False),
+        gravity=Gravity(law="none"),
         impacts=ringsim.Impacts(omega0_over_omega=omega0_over_omega, restitution="constant", eps_n=1.0),
         integrator=integrator,
     )

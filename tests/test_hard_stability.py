@@ -124,7 +124,7 @@ def simulate_dense(scene: Scene, orbits: float) -> DenseRun:
     shear_v = 1.5 * om * L
     m, r = sim.masses.copy(), sim.radii.copy()
     n = len(m)
-    r_grav = scene.gravity.r_grav if scene.gravity.enabled else 0.0
+    r_grav = scene.gravity.r_grav if scene.gravity.law == "direct" else 0.0
     iu, ju = np.triu_indices(n, 1)
     out = DenseRun(scene, n)
 
@@ -388,7 +388,7 @@ def test_friction_run_repeats_and_resumes_bit_for_bit() -> None:
     """The dense scene with friction k_f = 0.5 (spins integrated, tangential forces in every contact): two runs of
     half an orbit, and a third restored from the first's checkpoint at a quarter orbit, are bit-identical in
     positions, velocities and spins, and friction did act (spins far from the initial zero)."""
-    scene = Scene(**{**DENSE.__dict__, "friction": Friction(enabled=True, k_f=0.5)})
+    scene = Scene(**{**DENSE.__dict__, "friction": Friction(law="coulomb", k_f=0.5)})
     a, b, c = Simulation(scene), Simulation(scene), Simulation(scene)
     a.run(0.25)
     ck = a.checkpoint()
@@ -450,7 +450,7 @@ def test_unresolved_impacts_are_refused_with_the_allowed_range(overrides: dict, 
     """Fewer than 10 steps per impact, or an impact not short against the orbit (ω0/Ω < 10), would be unstable or
     meaningless: refused with ValueError naming the parameter, the value and the allowed range, while the boundary
     value 10 itself is accepted."""
-    scene = Scene(n_particles=50, gravity=Gravity(enabled=False), **overrides)
+    scene = Scene(n_particles=50, gravity=Gravity(law="none"), **overrides)
     allowed = re.escape(allowed)
     pattern = rf"scene parameter '{re.escape(name)}' = 9\.99 is not allowed: must be a finite number with {allowed}"
     with pytest.raises(ValueError, match=pattern):
@@ -472,7 +472,7 @@ def test_eq_11_bounds_r_grav_on_both_sides(r_grav: float, accepted: bool) -> Non
     if accepted:
         assert scene.derived["D_clump"] < r_grav
         return
-    d = Scene(**{**DENSE.__dict__, "gravity": Gravity(enabled=False)}).derived
+    d = Scene(**{**DENSE.__dict__, "gravity": Gravity(law="none")}).derived
     hi = min(d["L"] / 2, d["L"] - d["D_clump"])
     pattern = (
         rf"'gravity\.r_grav' = {_g(r_grav)} m is not allowed: eq\. \(11\) requires D_clump = {_g(d['D_clump'])} m < "
@@ -488,7 +488,7 @@ def test_eq_11_cannot_be_met_in_a_box_smaller_than_twice_d_clump() -> None:
     """τ = 0.75 with N = 150: D_clump = 12.60 m exceeds L/2 = 12.53 m, so the upper bound is L - D_clump = 12.47 m
     < D_clump and no R_grav is accepted (which is why the default dense run uses N = 200). The message gives the
     binding upper bound L - D_clump."""
-    base = Scene(n_particles=150, tau=0.75, gravity=Gravity(enabled=False))
+    base = Scene(n_particles=150, tau=0.75, gravity=Gravity(law="none"))
     d = base.derived
     assert d["D_clump"] > d["L"] / 2
     for r_grav in np.linspace(1.0, d["L"], 60):
@@ -500,7 +500,7 @@ def test_eq_11_cannot_be_met_in_a_box_smaller_than_twice_d_clump() -> None:
 
 # Two 1 m particles in a box of L = 20 m (τ = 2π/400) at x = ±(L/2 - 0.5) = ±9.5: 19 m apart in the box, but the
 # image of the second one at x + L lies 1 m away in x; plus the y (and z) offsets below.
-IMAGE_BOX = Scene(n_particles=2, tau=2 * math.pi / 400, gravity=Gravity(enabled=False))
+IMAGE_BOX = Scene(n_particles=2, tau=2 * math.pi / 400, gravity=Gravity(law="none"))
 IMAGE_CASES = {
     "x image, dy = 1": ([[9.5, 0.5, 0.0], [-9.5, -0.5, 0.0]], math.sqrt(2.0)),
     "x and y images (corner)": ([[9.5, 9.5, 0.0], [-9.5, -9.5, 0.0]], math.sqrt(2.0)),
@@ -537,7 +537,7 @@ def test_box_smaller_than_8_r_max_is_refused(tau: float, accepted: bool) -> None
     """Two 1 m particles at τ = 0.1 give L = sqrt(2π/τ) = 7.93 m ≤ 8 r_max, where a contact could see two images of
     one particle: refused naming 'tau', its value, the box side and 8 r_max, for drawn and for given particles;
     τ = 0.095 (L = 8.13 m) is accepted."""
-    scene = Scene(n_particles=2, tau=tau, gravity=Gravity(enabled=False))
+    scene = Scene(n_particles=2, tau=tau, gravity=Gravity(law="none"))
     given = dict(positions=[[0.0, 0.0, 0.0], [3.0, 0.0, 0.0]], velocities=np.zeros((2, 3)), radii=[1.0, 1.0])
     L = math.sqrt(2 * math.pi / tau)
     if accepted:
@@ -567,7 +567,7 @@ def test_overflow_in_a_run_stops_naming_the_particle_and_the_time(culprit: int, 
     (256 steps, 0.0064 orbit), and the simulation stands at that step. With gravity the NaN reaches every
     particle at the next refresh (40 steps): the message must still name the particle that blew up, not merely
     the first of the contaminated ones, also where the single-precision copy of mixed precision cannot hold 1e308."""
-    gravity_on = Gravity(r_grav=10.0, precision=gravity) if gravity else Gravity(enabled=False)
+    gravity_on = Gravity(r_grav=10.0, precision=gravity) if gravity else Gravity(law="none")
     scene = Scene(n_particles=5, tau=0.01, gravity=gravity_on, stepping="paper")
     v = np.zeros((5, 3))
     v[culprit, 0] = 1e308
@@ -585,7 +585,7 @@ def test_overflow_in_a_run_stops_naming_the_particle_and_the_time(culprit: int, 
     assert named == culprit, str(err.value)
 
 
-SMALL = Scene(n_particles=60, gravity=Gravity(enabled=False), seed=0)
+SMALL = Scene(n_particles=60, gravity=Gravity(law="none"), seed=0)
 FAIL_SETTINGS = RunSettings(orbits=0.5, sample_every=0.05, snapshot_every=0.25, checkpoint_every=0.1, n_min=10)
 
 

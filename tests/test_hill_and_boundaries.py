@@ -64,7 +64,7 @@ def crossings(t: np.ndarray, f: np.ndarray) -> np.ndarray:
 def free_scene(frame: str = "hill") -> Scene:
     """Two r = 1 m particles, gravity off, the standard step (omega0/Omega = 400, 50 steps per impact);
     L = 250.7 m."""
-    return Scene(n_particles=2, tau=1e-4, frame=frame, gravity=Gravity(enabled=False))
+    return Scene(n_particles=2, tau=1e-4, frame=frame, gravity=Gravity(law="none"))
 
 
 def record(sim: Simulation, chunks: int, steps: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -451,7 +451,7 @@ def test_neighbour_list_misses_no_contact():
     scene = Scene(
         a_km=130000.0,
         seed=3,
-        gravity=Gravity(enabled=False),
+        gravity=Gravity(law="none"),
         impacts=Impacts(restitution="constant", eps_n=EPS_N),
     )
     sim = Simulation(scene)
@@ -500,7 +500,7 @@ def test_refreshing_the_fastest_particles_pairs_equals_rebuilding_the_list_every
         a_km=130000.0,
         seed=5,
         stepping="paper",
-        gravity=Gravity(enabled=False),
+        gravity=Gravity(law="none"),
         impacts=Impacts(restitution="constant", eps_n=EPS_N),
     )
     sim = Simulation(scene)
@@ -529,7 +529,7 @@ def test_a_particle_crossing_several_boxes_in_one_step_stays_in_the_box():
     """A (physically absurd) particle that crosses the box several times within one step is wrapped by as many
     images, not one: in free space it stays on its straight line modulo L (to rounding of x·1e-15), inside the box,
     while a naive single-image wrap would let it leave the box for good."""
-    scene = Scene(n_particles=2, frame="inertial", tau=1e-3, gravity=Gravity(enabled=False))
+    scene = Scene(n_particles=2, frame="inertial", tau=1e-3, gravity=Gravity(law="none"))
     L, dt = scene.derived["L"], scene.derived["dt"]
     v = 7.37 * L / dt  # 7.37 boxes per step (ends 0.85 L from the start, away from the edges)
     sim = Simulation(

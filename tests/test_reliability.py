@@ -103,11 +103,11 @@ def test_a_checkpoint_is_never_overwritten_without_force(tmp_path: Path) -> None
 
 
 INERT = {
-    "friction.k_f": (dict(friction=Friction(enabled=False, k_f=0.1)), "friction.enabled = false"),
+    "friction.k_f": (dict(friction=Friction(law="none", k_f=0.1)), "friction.law = 'none'"),
     "impacts.eps_n": (dict(impacts=Impacts(restitution="bridges", eps_n=1.5)), "impacts.restitution = 'bridges'"),
     "impacts.v_c": (dict(impacts=Impacts(restitution="constant", v_c=1e-4)), "impacts.restitution = 'constant'"),
-    "gravity.r_grav": (dict(gravity=Gravity(enabled=False, r_grav=1e4)), "gravity.enabled = false"),
-    "gravity.precision": (dict(gravity=Gravity(enabled=False, precision="mixed")), "gravity.enabled = false"),
+    "gravity.r_grav": (dict(gravity=Gravity(law="none", r_grav=1e4)), "gravity.law = 'none'"),
+    "gravity.precision": (dict(gravity=Gravity(law="none", precision="mixed")), "gravity.law = 'none'"),
     "sizes.r_min": (dict(sizes=Sizes(law="identical", r_min=5.0, r_max=0.5)), "sizes.law = 'identical'"),
     "sizes.radius": (dict(sizes=Sizes(law="power_law", radius=2.0)), "sizes.law = 'power_law'"),
 }
@@ -123,8 +123,8 @@ def test_a_setting_its_switch_makes_inert_is_refused(name: str) -> None:
 
 def test_inert_settings_are_refused_on_the_command_line(capsys: pytest.CaptureFixture[str], no_work: None) -> None:
     message = refused(capsys, "simulate", "--set", "friction.k_f=0.1")
-    assert "'friction.k_f' = 0.1" in message and "friction.enabled = false" in message
-    message = refused(capsys, "simulate", "--set", "gravity.enabled=false", "--set", "gravity.r_grav=1e4")
+    assert "'friction.k_f' = 0.1" in message and "friction.law = 'none'" in message
+    message = refused(capsys, "simulate", "--set", "gravity.law=none", "--set", "gravity.r_grav=1e4")
     assert "'gravity.r_grav' = 10000" in message
 
 

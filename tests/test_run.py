@@ -51,7 +51,7 @@ def test_file_is_self_describing(small_run: Path) -> None:
         "scene_n_particles": 100,
         "scene_seed": 4,
         "scene_gravity_r_grav": 15.0,
-        "scene_gravity_enabled": 1,
+        "scene_gravity_law": "direct",
         "scene_impacts_restitution": "bridges",
         "scene_friction_k_f": 0.0,
         "scene_sizes_law": "identical",
@@ -145,7 +145,7 @@ def test_blow_up_stops_without_output(tmp_path: Path) -> None:
     """A scene whose impacts are far too fast for its spring (ω0/Ω = 10, impacts at ~1 m/s) stops with an error
     naming the particles and the time, leaves no file at the output path and no temporary file beside it."""
     scene = Scene(
-        n_particles=100, gravity=Gravity(enabled=False), c_init=0.05, impacts=ringsim.Impacts(omega0_over_omega=10)
+        n_particles=100, gravity=Gravity(law="none"), c_init=0.05, impacts=ringsim.Impacts(omega0_over_omega=10)
     )
     out = tmp_path / "blown.nc"
     with pytest.raises(RunError, match=r"particles \d+ and \d+ at t = .* orbits exceeds the bound"):
@@ -157,7 +157,7 @@ def test_blow_up_stops_without_output(tmp_path: Path) -> None:
 def test_progress_is_logged_when_not_a_terminal(tmp_path: Path) -> None:
     """Without a terminal the run logs a line every 5 % with orbits per minute and the ETA."""
     out = tmp_path / "p.nc"
-    done = cli("run", "--set", "n_particles=60", "--set", "gravity.enabled=false", "--orbits", "0.4", "-o", str(out))
+    done = cli("run", "--set", "n_particles=60", "--set", "gravity.law=none", "--orbits", "0.4", "-o", str(out))
     assert done.returncode == 0, done.stderr
     lines = [line for line in done.stderr.splitlines() if line.startswith("ringsim run:") and "%" in line]
     assert len(lines) >= 4

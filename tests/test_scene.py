@@ -40,7 +40,7 @@ def test_power_law_radii_and_exact_optical_depth() -> None:
     scene = Scene(
         n_particles=4000,
         sizes=Sizes(law="power_law", r_min=0.5, r_max=5.0, q=3.0),
-        gravity=Gravity(enabled=False),
+        gravity=Gravity(law="none"),
     )
     sim = Simulation(scene)
     r = np.asarray(sim.radii)
@@ -61,7 +61,7 @@ def test_power_law_radii_and_exact_optical_depth() -> None:
 def test_initial_particles_do_not_overlap_and_follow_the_shear() -> None:
     """Random initial positions are overlap-free through the periodic images and velocities scatter about the
     shear flow ẏ = −(3/2)Ωx with the requested dispersion (500 samples per axis: ±15 % covers 3σ)."""
-    scene = Scene(seed=11, tau=0.5, gravity=Gravity(enabled=False))
+    scene = Scene(seed=11, tau=0.5, gravity=Gravity(law="none"))
     sim = Simulation(scene)
     p, v, r = np.asarray(sim.positions), np.asarray(sim.velocities), np.asarray(sim.radii)
     L, om = sim.derived["L"], sim.derived["Omega"]
@@ -135,13 +135,13 @@ BAD_SCENES = {
     "impacts.floor": dict(impacts=Impacts(floor=-0.1)),
     "impacts.exponent": dict(impacts=Impacts(exponent=0.3)),
     "impacts.omega0_over_omega": dict(impacts=Impacts(omega0_over_omega=2.0)),
-    "friction.k_f": dict(friction=Friction(enabled=True, k_f=-0.1)),
+    "friction.k_f": dict(friction=Friction(law="coulomb", k_f=-0.1)),
     "gravity.r_grav": dict(gravity=Gravity(r_grav=45.0)),  # ≥ L/2 = 39.6 m: an aggregate would feel its own image
     "gravity.dt_orbits": dict(gravity=Gravity(dt_orbits=0.0)),
     "gravity.expansion": dict(gravity=Gravity(expansion="quadratic")),
     "tau ": dict(n_particles=2, tau=1.0),  # box too small for one image per contact
     "a_km ": dict(a_km="130000"),  # wrong type
-    "gravity.enabled": dict(gravity=Gravity(enabled=1)),  # wrong type
+    "gravity.law": dict(gravity=Gravity(law=1)),  # wrong type
 }
 
 
@@ -157,7 +157,7 @@ def test_invalid_scenes_are_refused_naming_the_parameter(name: str) -> None:
 
 def test_bad_initial_particles_are_refused() -> None:
     """Overlapping, mis-shaped, non-finite or out-of-box initial particles are refused with ValueError."""
-    scene = Scene(n_particles=2, tau=0.01, gravity=Gravity(enabled=False))
+    scene = Scene(n_particles=2, tau=0.01, gravity=Gravity(law="none"))
     ok = dict(positions=[[0, 0, 0], [3, 0, 0]], velocities=np.zeros((2, 3)), radii=[1.0, 1.0])
     Simulation(scene, **ok)
     cases = {
@@ -177,9 +177,9 @@ def test_bad_initial_particles_are_refused() -> None:
 def test_effects_switch_on_and_off() -> None:
     """A switched-off effect changes nothing else: friction enabled with k_f = 0 reproduces the friction-free
     run bit for bit (spins stay zero), and gravity off keeps the same step."""
-    base = Scene(n_particles=100, tau=0.25, gravity=Gravity(enabled=False), seed=2)
+    base = Scene(n_particles=100, tau=0.25, gravity=Gravity(law="none"), seed=2)
     a = Simulation(base)
-    b = Simulation(Scene(**{**base.__dict__, "friction": Friction(enabled=True, k_f=0.0)}))
+    b = Simulation(Scene(**{**base.__dict__, "friction": Friction(law="coulomb", k_f=0.0)}))
     for sim in (a, b):
         sim.run(orbits=0.2)
     assert a.counters["impacts"] > 0

@@ -249,7 +249,7 @@ def test_run_ids_and_paths() -> None:
     run = plan.runs["friction/k_f~0.1/a_km~140000/seed~03"]
     assert run.run_id == "friction/k_f~0.1/a_km~140000/seed~03"
     assert run.path == "results/runs/friction/k_f~0.1/a_km~140000/seed~03.nc"
-    assert run.scene.friction.enabled and run.scene.friction.k_f == 0.1 and run.scene.seed == 3
+    assert run.scene.friction.law == "coulomb" and run.scene.friction.k_f == 0.1 and run.scene.seed == 3
     assert plan.runs["standard/a_km~170000/seed~01"].path == "results/runs/standard/a_km~170000/seed~01.nc"
     assert "aggregates/a_km~170000/seed~01" in plan.runs  # no <dim>~<value> level without values
     # the snapshot scene (N = 80, R_grav = 12 m) is the particles experiment's: run once, kept at both q_H
@@ -329,7 +329,7 @@ def test_smoke_twins_are_what_the_config_says() -> None:
     """The hand-made table above rests on these facts of config/smoke.yaml."""
     assert SMOKE["scene"] == {"n_particles": 50, "gravity.r_grav": 10.0, "impacts.omega0_over_omega": 100}
     exps = SMOKE["experiments"]
-    assert exps["friction"]["values"][0]["set"] == {"friction.enabled": False}
+    assert exps["friction"]["values"][0]["set"] == {"friction.law": "none"}
     assert exps["particles"]["values"][0] == {
         "label": "50",
         "set": {"n_particles": 50, "gravity.r_grav": 10.0},
@@ -416,7 +416,7 @@ def test_paper_twins_are_what_the_config_says() -> None:
     standard = Scene.standard()
     assert (standard.n_particles, standard.gravity.r_grav, standard.gravity.dt_orbits) == (500, 30.0, 0.001)
     assert (standard.impacts.omega0_over_omega, standard.impacts.restitution) == (400, "bridges")
-    assert (standard.tau, standard.friction.enabled, standard.sizes.law) == (0.25, False, "identical")
+    assert (standard.tau, standard.friction.law, standard.sizes.law) == (0.25, "none", "identical")
     assert count_distinct(paper, PAPER_TWINS) == PAPER_RUNS == 15231
 
 

@@ -46,9 +46,9 @@ def free_scene(
         n_particles=2,
         frame="inertial",
         tau=tau,
-        gravity=gravity or Gravity(enabled=False),
+        gravity=gravity or Gravity(law="none"),
         impacts=Impacts(omega0_over_omega=omega0_over_omega, restitution=restitution, **eps),
-        friction=Friction(enabled=False) if k_f is None else Friction(enabled=True, k_f=k_f),
+        friction=Friction() if k_f is None else Friction(law="coulomb", k_f=k_f),
     )
 
 

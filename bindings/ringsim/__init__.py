@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from . import _core
 from ._core import SATURN_GM, G, bridges_eps, clipped_dashpot, damping_for_restitution
-from .scene import Friction, Gravity, Impacts, Scene, Sizes
+from .scene import Scene
+from .scene_fields import Friction, Gravity, Impacts, Sizes
 from .simulation import Simulation
 
 __version__: str = _core.__version__

@@ -240,8 +240,8 @@ def two_body_scene(base: Scene, tau: float = 1e-4) -> Scene:
         n_particles=2,
         tau=tau,
         sizes=Sizes(law="identical", radius=base.sizes.radius),
-        gravity=dataclasses.replace(base.gravity, enabled=False),
-        friction=Friction(enabled=False),
+        gravity=dataclasses.replace(base.gravity, law="none"),
+        friction=Friction(),
     )
 
 
@@ -312,8 +312,8 @@ def aggregate_scene(base: Scene, setup: AggregateSetup) -> Scene:
         n_particles=setup.n,
         tau=tau_for_box_side(setup.n, radius, setup.L),
         sizes=Sizes(law="identical", radius=radius),
-        gravity=dataclasses.replace(base.gravity, enabled=True, r_grav=setup.r_grav),
-        friction=Friction(enabled=False),
+        gravity=dataclasses.replace(base.gravity, law="direct", r_grav=setup.r_grav),
+        friction=Friction(),
     )
 
 
@@ -417,8 +417,8 @@ def cluster_scene(base: Scene, setup: ClusterSetup, r_grav: float, radii: FloatA
         a_km=setup.a_km,
         n_particles=len(radii),
         tau=math.pi * float(np.sum(radii**2)) / L**2,
-        gravity=dataclasses.replace(base.gravity, enabled=True, r_grav=r_grav),
-        friction=Friction(enabled=False),
+        gravity=dataclasses.replace(base.gravity, law="direct", r_grav=r_grav),
+        friction=Friction(),
     )
 
 

@@ -37,16 +37,16 @@ def variants(a_km: float) -> dict[str, Scene]:
     """Pairs that differ in one effect; 'standard' is the paper's standard case (gravity on, Bridges law) in paper
     mode (stepping "paper" whatever the scene default, so the table stays the paper mode's)."""
     base = Scene.standard(a_km=a_km, stepping="paper")
-    no_gravity = dataclasses.replace(base, gravity=Gravity(enabled=False))
+    no_gravity = dataclasses.replace(base, gravity=Gravity(law="none"))
     return {
         "standard": base,
         "gravity off": no_gravity,
         "gravity constant expansion": dataclasses.replace(base, gravity=Gravity(expansion="constant")),
-        "friction on, k_f = 0": dataclasses.replace(base, friction=Friction(enabled=True, k_f=0.0)),
-        "friction on, k_f = 0.1": dataclasses.replace(base, friction=Friction(enabled=True, k_f=0.1)),
+        "friction on, k_f = 0": dataclasses.replace(base, friction=Friction(law="coulomb", k_f=0.0)),
+        "friction on, k_f = 0.1": dataclasses.replace(base, friction=Friction(law="coulomb", k_f=0.1)),
         "constant eps_n = 0.5": dataclasses.replace(base, impacts=Impacts(restitution="constant", eps_n=0.5)),
         "stepping fast instead of paper": dataclasses.replace(base, stepping="fast"),
-        "gravity off, friction on k_f = 0": dataclasses.replace(no_gravity, friction=Friction(enabled=True)),
+        "gravity off, friction on k_f = 0": dataclasses.replace(no_gravity, friction=Friction(law="coulomb")),
         "gravity off, size distribution q = 3": dataclasses.replace(
             no_gravity, sizes=Sizes(law="power_law", r_min=0.5, r_max=5.0, q=3.0)
         ),

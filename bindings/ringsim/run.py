@@ -180,7 +180,7 @@ class Sampler:
                 masses[members],
                 radii[members],
                 box.omega,
-                self.scene.friction.enabled,
+                self.scene.friction.law == "coulomb",
             )
             aggregate["mass_fraction"] = aggregate["mass"] / float(masses.sum())
         for key in AGGREGATE_KEYS:
@@ -194,7 +194,7 @@ class Sampler:
         self.snapshots.setdefault("snapshot_time", []).append(orbits_of(sim))
         self.snapshots.setdefault("positions", []).append(sim.positions.copy())
         self.snapshots.setdefault("velocities", []).append(sim.velocities.copy())
-        if self.scene.friction.enabled:
+        if self.scene.friction.law == "coulomb":
             self.snapshots.setdefault("spins", []).append(sim.spins.copy())
 
     # Checkpoints store the records as arrays under prefixed names.

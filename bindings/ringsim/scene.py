@@ -14,78 +14,21 @@ import numbers
 import types
 import typing
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from . import _core
+from .scene_fields import Friction, Gravity, Impacts, SceneFields, Sizes
+
+__all__ = ["Friction", "Gravity", "Impacts", "Scene", "Sizes"]  # the groups' records come from the table
 
 
 @dataclass
-class Sizes:
-    """Particle radii: identical, or a power law dN/dr ∝ r^-q on [r_min, r_max] (eq. 22)."""
-
-    law: str = "identical"  # "identical" | "power_law"
-    radius: float = 1.0  # m, identical particles
-    r_min: float = 0.5  # m
-    r_max: float = 5.0  # m
-    q: float = 3.0  # 1
-
-
-@dataclass
-class Gravity:
-    """Self-gravity by direct summation within r_grav, refreshed every dt_orbits (eqs. 10, 11, 21)."""
-
-    enabled: bool = True
-    r_grav: float = 30.0  # m
-    dt_orbits: float = 0.001  # ΔT in orbital periods
-    expansion: str = "linear"  # "constant" | "linear"
-    precision: str = "double"  # "double" | "mixed": pair terms in single precision (relative force error < 1e-5)
-
-
-@dataclass
-class Impacts:
-    """Spring-dashpot impacts (eqs. 14-15, 19): stiffness ω0/Ω and the restitution law."""
-
-    omega0_over_omega: float = 400.0  # 1
-    restitution: str = "bridges"  # "constant" | "bridges"
-    eps_n: float = 0.5  # 1, constant law
-    v_c: float = 7.7e-5  # m s^-1 (0.0077 cm/s), Bridges law
-    exponent: float = -0.234  # 1, Bridges law
-    floor: float = 0.25  # 1, Bridges law
-
-
-@dataclass
-class Friction:
-    """Surface friction F_t = -k_f F_n with particle spins (eqs. 16-18); spins only when enabled."""
-
-    enabled: bool = False
-    k_f: float = 0.0  # 1
-
-
-@dataclass
-class Scene:
-    """One local shearing-box simulation. Defaults are the paper's standard case."""
-
-    a_km: float = 130_000.0  # km, distance from the planet
-    n_particles: int = 500
-    density: float = 900.0  # kg m^-3, internal density of the particles
-    tau: float = 0.25  # dynamical optical depth Σπr²/L²; fixes the box side L
-    seed: int = 0
-    c_init: float | None = None  # m s^-1, initial velocity dispersion per axis; None: 2 r_max Ω
-    planet_gm: float = _core.SATURN_GM  # m^3 s^-2
-    frame: str = "hill"  # "hill" (Hill's equations 7-9) | "inertial" (free space, plain periodic box)
-    steps_per_impact: float = 50.0  # RK4 steps per impact duration π/ω0
-    stepping: str = "fast"  # "fast": free particles in one exact step per ΔT | "paper": every particle every RK4 step
-    # "rk4_onset": a step taken whole without a contact begun inside it, the contact's part of the step then caught
-    # up (core/onset.hpp) | "rk4_split": RK4 steps split at damped contact onsets | "rk4": plain, the dashpot force
-    # switched on inside the step
-    integrator: str = "rk4_onset"
-    sizes: Sizes = field(default_factory=Sizes)
-    gravity: Gravity = field(default_factory=Gravity)
-    impacts: Impacts = field(default_factory=Impacts)
-    friction: Friction = field(default_factory=Friction)
+class Scene(SceneFields):
+    """One local shearing-box simulation. Defaults are the paper's standard case; every field is documented in
+    docs/parameters.md (generated, as the fields are, from the core's parameter table)."""
 
     @classmethod
     def standard(cls, **overrides: Any) -> Scene:
@@ -147,6 +90,13 @@ def _type_hints(kind: type) -> dict[str, Any]:
     return typing.get_type_hints(kind)  # resolving the annotations costs ~0.4 ms: planning a survey builds 10⁴ scenes
 
 
+# Switches that were booleans before they became laws, so that an old scene file is told what to write instead.
+_RENAMED = {
+    "friction.enabled": "friction.law: 'coulomb' or 'none'",
+    "gravity.enabled": "gravity.law: 'direct' or 'none'",
+}
+
+
 def _build(kind: type, data: Mapping[str, Any], prefix: str) -> Any:
     if not isinstance(data, Mapping):
         raise ValueError(f"scene group '{prefix.rstrip('.') or 'scene'}' must be a mapping, got {data!r}")
@@ -154,7 +104,9 @@ def _build(kind: type, data: Mapping[str, Any], prefix: str) -> Any:
     unknown = sorted(set(data) - set(names))
     if unknown:
         allowed = ", ".join(names)
-        raise ValueError(f"unknown scene parameter '{prefix}{unknown[0]}': allowed here are {allowed}")
+        renamed = _RENAMED.get(prefix + unknown[0])
+        hint = f" ({prefix}{unknown[0]} is now {renamed})" if renamed else ""
+        raise ValueError(f"unknown scene parameter '{prefix}{unknown[0]}': allowed here are {allowed}{hint}")
     hints = _type_hints(kind)
     values = {}
     for name, value in data.items():

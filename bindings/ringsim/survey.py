@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from . import parameters
 from .diagnostics import default_renyi_grid
 from .refine import Refinement
 from .run import RunSettings
@@ -118,7 +119,7 @@ def validate_config(config: Mapping[str, Any], schema_path: str | Path) -> dict[
     import jsonschema
     import yaml
 
-    schema = yaml.safe_load(Path(schema_path).read_text(encoding="utf-8"))
+    schema = _with_scene_keys(yaml.safe_load(Path(schema_path).read_text(encoding="utf-8")))
     validator = jsonschema.Draft202012Validator(schema)
     errors = sorted(validator.iter_errors(config), key=lambda e: list(e.absolute_path))
     if errors:
@@ -134,12 +135,28 @@ def validate_config(config: Mapping[str, Any], schema_path: str | Path) -> dict[
             description = leaf.schema.get("description", "") if isinstance(leaf.schema, dict) else ""
             if not description and isinstance(err.schema, dict):
                 description = err.schema.get("description", "")
-            line = f"config key '{where}' = {json.dumps(leaf.instance, default=str)[:120]}: {leaf.message}"
+            message = leaf.message
+            if leaf.validator == "enum" and leaf.validator_value == list(parameters.names()):
+                message = f"{leaf.instance!r} is not a scene parameter (docs/parameters.md lists them)"
+            line = f"config key '{where}' = {json.dumps(leaf.instance, default=str)[:120]}: {message}"
             if description:
                 line += f" (allowed: {description.strip()})"
             lines.append(line)
         raise ConfigError("invalid survey configuration:\n  " + "\n  ".join(lines))
     return _with_defaults(dict(config), schema, schema)
+
+
+def _with_scene_keys(schema: dict[str, Any]) -> dict[str, Any]:
+    """The schema with its scene keys (dotted overrides, an experiment's parameter) limited to the core's
+    parameter table, which the schema file does not repeat."""
+    defs = schema.get("$defs", {})
+    scene_keys = {"enum": list(parameters.names())}
+    if "dotted_overrides" in defs:
+        defs["dotted_overrides"]["propertyNames"] = scene_keys
+    experiment = defs.get("experiment", {}).get("properties", {})
+    if "parameter" in experiment:
+        experiment["parameter"] = {**experiment["parameter"], **scene_keys}
+    return schema
 
 
 def _closest_branch(errors: Any) -> Any:
@@ -244,7 +261,7 @@ def model_seconds(scene: Scene, orbits: float) -> float:
     derived = scene.derived
     n = scene.n_particles
     steps = derived["steps_per_orbit"] * orbits
-    refreshes = steps / derived["steps_per_gravity"] if scene.gravity.enabled else 0.0
+    refreshes = steps / derived["steps_per_gravity"] if scene.gravity.law == "direct" else 0.0
     return float(
         steps * (SECONDS_PER_STEP + n * SECONDS_PER_PARTICLE_STEP)
         + refreshes * n * (n - 1) / 2 * SECONDS_PER_GRAVITY_PAIR

@@ -6,6 +6,7 @@
 #include "bindings.hpp"
 #include "gravity.hpp"
 #include "neighbours.hpp"
+#include "parameters.hpp"
 #include "restitution.hpp"
 #include "scene.hpp"
 #include "units.hpp"
@@ -31,7 +32,8 @@ void export_physics(py::module_& m) {
   m.def(
       "bridges_eps",
       [](double v_n, double v_c, double exponent, double floor) { return BridgesLaw{v_c, exponent, floor}.eps(v_n); },
-      py::arg("v_n"), py::arg("v_c") = 7.7e-5, py::arg("exponent") = -0.234, py::arg("floor") = 0.25,
+      py::arg("v_n"), py::arg("v_c") = ImpactConfig{}.v_c, py::arg("exponent") = ImpactConfig{}.exponent,
+      py::arg("floor") = ImpactConfig{}.floor,
       "Bridges et al. restitution law, eq. (19); speeds in m/s.");
   m.def("gravity_instruction_set", &gravity_instruction_set,
         "The instruction set of the gravity pair loop on this CPU: 'avx512', 'avx2' or 'base'.");

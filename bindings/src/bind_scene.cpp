@@ -2,7 +2,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
+#include <string>
+
 #include "bindings.hpp"
+#include "parameters.hpp"
 #include "scene.hpp"
 
 namespace py = pybind11;
@@ -31,50 +35,74 @@ py::dict derived_dict(const Setup& s) {
   return out;
 }
 
+// The table of parameters.hpp as Python data: one dict a parameter, in the table's order.
+py::list parameter_table() {
+  static const char* const kinds[] = {"real", "integer", "choice", "optional real"};
+  py::list out;
+  const SceneConfig defaults;
+  visit_parameters(
+      [&](const ParameterSpec& p, const auto& value) {
+        py::dict row;
+        row["name"] = p.name;
+        row["group"] = p.group;
+        row["kind"] = kinds[static_cast<int>(p.kind)];
+        row["default"] = py::cast(value);
+        row["unit"] = p.unit;
+        if (p.kind == ParameterKind::choice) {
+          py::list values;
+          const std::string all = p.allowed.choices;
+          for (std::size_t start = 0; start <= all.size();) {
+            const std::size_t end = std::min(all.find('|', start), all.size());
+            values.append(all.substr(start, end - start));
+            start = end + 1;
+          }
+          row["choices"] = values;
+        } else {
+          row["minimum"] = p.allowed.lo;
+          row["maximum"] = p.allowed.hi;
+          row["minimum_closed"] = p.allowed.lo_closed;
+          row["maximum_closed"] = p.allowed.hi_closed;
+        }
+        row["live_when"] = std::string(p.live.switch_name).empty()
+                               ? py::object(py::none())
+                               : py::object(py::make_tuple(p.live.switch_name, p.live.value));
+        row["doc"] = p.doc;
+        out.append(row);
+      },
+      defaults);
+  return out;
+}
+
+py::list parameter_groups() {
+  py::list out;
+#define RINGSIM_GROUP_ROW(member, Struct, python_name, parameters, doc) \
+  out.append(py::make_tuple(#member, #Struct, #python_name, doc));
+  RINGSIM_PARAMETER_GROUPS(RINGSIM_GROUP_ROW)
+#undef RINGSIM_GROUP_ROW
+  return out;
+}
+
+#define RINGSIM_BIND_FIELD(type, field, default_value, unit, allowed, live, doc) .def_readwrite(#field, &Config::field)
+
 void export_scene(py::module_& m) {
-  py::class_<SizeConfig>(m, "SizeConfig")
-      .def(py::init<>())
-      .def_readwrite("law", &SizeConfig::law)
-      .def_readwrite("radius", &SizeConfig::radius)
-      .def_readwrite("r_min", &SizeConfig::r_min)
-      .def_readwrite("r_max", &SizeConfig::r_max)
-      .def_readwrite("q", &SizeConfig::q);
-  py::class_<GravityConfig>(m, "GravityConfig")
-      .def(py::init<>())
-      .def_readwrite("enabled", &GravityConfig::enabled)
-      .def_readwrite("r_grav", &GravityConfig::r_grav)
-      .def_readwrite("dt_orbits", &GravityConfig::dt_orbits)
-      .def_readwrite("expansion", &GravityConfig::expansion)
-      .def_readwrite("precision", &GravityConfig::precision);
-  py::class_<ImpactConfig>(m, "ImpactConfig")
-      .def(py::init<>())
-      .def_readwrite("omega0_over_omega", &ImpactConfig::omega0_over_omega)
-      .def_readwrite("restitution", &ImpactConfig::restitution)
-      .def_readwrite("eps_n", &ImpactConfig::eps_n)
-      .def_readwrite("v_c", &ImpactConfig::v_c)
-      .def_readwrite("exponent", &ImpactConfig::exponent)
-      .def_readwrite("floor", &ImpactConfig::floor);
-  py::class_<FrictionConfig>(m, "FrictionConfig")
-      .def(py::init<>())
-      .def_readwrite("enabled", &FrictionConfig::enabled)
-      .def_readwrite("k_f", &FrictionConfig::k_f);
-  py::class_<SceneConfig>(m, "SceneConfig")
-      .def(py::init<>())
-      .def_readwrite("planet_gm", &SceneConfig::planet_gm)
-      .def_readwrite("a_km", &SceneConfig::a_km)
-      .def_readwrite("n_particles", &SceneConfig::n_particles)
-      .def_readwrite("density", &SceneConfig::density)
-      .def_readwrite("tau", &SceneConfig::tau)
-      .def_readwrite("seed", &SceneConfig::seed)
-      .def_readwrite("c_init", &SceneConfig::c_init)
-      .def_readwrite("frame", &SceneConfig::frame)
-      .def_readwrite("steps_per_impact", &SceneConfig::steps_per_impact)
-      .def_readwrite("stepping", &SceneConfig::stepping)
-      .def_readwrite("integrator", &SceneConfig::integrator)
-      .def_readwrite("sizes", &SceneConfig::sizes)
-      .def_readwrite("gravity", &SceneConfig::gravity)
-      .def_readwrite("impacts", &SceneConfig::impacts)
-      .def_readwrite("friction", &SceneConfig::friction);
+#define RINGSIM_BIND_GROUP(member, Struct, python_name, parameters, doc) \
+  {                                                                      \
+    using Config = Struct;                                               \
+    py::class_<Config>(m, #Struct).def(py::init<>()) parameters(RINGSIM_BIND_FIELD);  \
+  }
+  RINGSIM_PARAMETER_GROUPS(RINGSIM_BIND_GROUP)
+#undef RINGSIM_BIND_GROUP
+#define RINGSIM_BIND_MEMBER(member, Struct, python_name, parameters, doc) .def_readwrite(#member, &Config::member)
+  {
+    using Config = SceneConfig;
+    py::class_<Config>(m, "SceneConfig")
+        .def(py::init<>()) RINGSIM_SCENE_PARAMETERS(RINGSIM_BIND_FIELD) RINGSIM_PARAMETER_GROUPS(RINGSIM_BIND_MEMBER);
+  }
+#undef RINGSIM_BIND_MEMBER
+  m.def("parameter_table", &parameter_table,
+        "Every scene parameter (core/parameters.hpp): name, group, kind, default, unit, allowed values, the switch "
+        "that makes it live (name, value) or None, doc.");
+  m.def("parameter_groups", &parameter_groups, "The parameter groups: (scene member, C++ record, Python class, doc).");
   m.def(
       "derive", [](const SceneConfig& c) { return derived_dict(make_setup(c)); }, py::arg("config"),
       "Validates a scene and returns its derived quantities (SI); raises ValueError naming a bad parameter.");

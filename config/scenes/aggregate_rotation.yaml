@@ -10,7 +10,7 @@
 # Run: ringsim run --scene config/scenes/aggregate_rotation.yaml --orbits 100 -o aggregate_rotation.nc
 a_km: 140000.0
 friction:
-  enabled: true
+  law: coulomb
   k_f: 0.1
 gravity:
   expansion: linear

@@ -9,7 +9,7 @@
 # Run: ringsim run --scene config/scenes/aggregate_rotation_constant.yaml --orbits 100 -o aggregate_rotation_constant.nc
 a_km: 140000.0
 friction:
-  enabled: true
+  law: coulomb
   k_f: 0.1
 gravity:
   expansion: constant

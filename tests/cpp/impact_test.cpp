@@ -25,7 +25,7 @@ HeadOn head_on(double eps_target, const std::string& integrator) {
   scene.frame = "inertial";
   scene.tau = 1e-4;  // a box of ~250 m: the pair meets no image
   scene.integrator = integrator;
-  scene.gravity.enabled = false;
+  scene.gravity.law = "none";
   scene.impacts.restitution = "constant";
   scene.impacts.eps_n = eps_target;
   const double v = 1e-3;  // m/s each, a typical ring impact speed
