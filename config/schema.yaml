@@ -14,7 +14,7 @@ $defs:
     description: >-
       Scene parameters by dotted key (e.g. friction.k_f: 0.1), applied on top of ringsim's Scene.standard();
       docs/parameters.md lists every key. The keys allowed are filled in from the core's parameter table when a
-      configuration is validated (ringsim.survey), so this file does not repeat them.
+      configuration is validated (ringsim.survey.plan), so this file does not repeat them.
     type: object
     additionalProperties: {type: [number, string, boolean, "null"]}
     default: {}
@@ -23,7 +23,7 @@ $defs:
       Distances from Saturn's centre in km (integers, used in the run paths as a_km~<value>): a fixed grid (a
       list, or a range {start, stop, step} with both ends included), or {coarse: <fixed grid>, resolution: km}:
       the coarse grid first, then distances added by bisection wherever the accretion outcome changes until each
-      such bracket is at most `resolution` wide (ringsim.refine)
+      such bracket is at most `resolution` wide (ringsim.survey.refine)
     oneOf:
       - $ref: "#/$defs/distance_list"
       - $ref: "#/$defs/distance_range"
@@ -54,7 +54,7 @@ $defs:
       step: {type: integer, minimum: 1, maximum: 100000, description: "spacing, km"}
   run_settings:
     description: >-
-      Settings of ringsim.run.RunSettings for the runs (times in orbital periods). Given at the top level, for an
+      Settings of ringsim.run.runner.RunSettings for the runs (times in orbital periods). Given at the top level, for an
       experiment or for one value; the more specific wins.
     type: object
     additionalProperties: false
@@ -200,7 +200,7 @@ properties:
             type: string
             enum: [smoke, quick, full]
             default: quick
-            description: the study's size (ringsim.bench.SIZES); the keys below replace its numbers
+            description: the study's size (ringsim.studies.effect_costs.SIZES); the keys below replace its numbers
           orbits:
             type: number
             exclusiveMinimum: 0

@@ -5,7 +5,7 @@
 # Two things make it affordable on a workstation (docs/table2.md):
 # - runs stop once their accretion is confirmed (run.stop_when_accreted): Table 2 and Fig. 11 read only
 #   whether and when a run first accretes, and an accreting layer is the expensive one;
-# - distances are refined only where the outcome changes (a_km: coarse + resolution, ringsim.refine): a coarse
+# - distances are refined only where the outcome changes (a_km: coarse + resolution, ringsim.survey.refine): a coarse
 #   grid every 8000 km, then bisection of every bracket where "some seed accretes" or "every seed accretes"
 #   changes, in 3 rounds, to 1000 km.
 # Fast stepping has been shown to give paper stepping's accretion outcomes for the standard case only (ringsim

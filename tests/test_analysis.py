@@ -1,4 +1,5 @@
-"""ringsim.analysis: accretion distances and their bootstrap intervals on hand-made seed matrices, the Wilson
+"""ringsim.diagnostics.analysis: accretion distances and their bootstrap intervals on hand-made seed matrices, the
+Wilson
 interval, and the per-run summary and per-experiment dataset built from small run files."""
 
 from __future__ import annotations
@@ -11,9 +12,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from ringsim import analysis
-from ringsim.analysis import accretion_distances, bootstrap_distances, wilson_interval
-from ringsim.run import RunSettings, run
+from ringsim.diagnostics import analysis
+from ringsim.diagnostics.analysis import accretion_distances, bootstrap_distances, wilson_interval
+from ringsim.run.runner import RunSettings, run
 from ringsim.scene import Scene
 
 nan = math.nan

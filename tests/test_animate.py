@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 from PIL import Image
 
-from ringsim import animate
+from ringsim.run import animate
 
 
 def test_a_clump_keeps_its_identity_when_its_rank_changes() -> None:

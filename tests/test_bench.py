@@ -16,9 +16,11 @@ import pytest
 import yaml
 from scipy.integrate import solve_ivp
 
-from ringsim import Scene, bench, cli, survey
-from ringsim.accuracy import FreeFlight, restitution_errors
+from ringsim import Scene, cli
 from ringsim.provenance import cpu_model
+from ringsim.studies import effect_costs as bench
+from ringsim.studies.accuracy import FreeFlight, restitution_errors
+from ringsim.survey import plan as survey
 
 ROOT = Path(__file__).resolve().parents[1]
 SMOKE_YAML = ROOT / "config" / "smoke.yaml"
@@ -237,7 +239,8 @@ def test_bad_values_are_refused_with_a_clear_message(args: list[str], message: s
 
 @pytest.mark.parametrize(("name", "size"), [("config.yaml", "quick"), ("paper.yaml", "full"), ("smoke.yaml", "smoke")])
 def test_shipped_configurations_run_the_named_study_size(name: str, size: str) -> None:
-    """Each survey's bench.accuracy settings are those of its size in ringsim.bench.SIZES, and the schema's defaults
+    """Each survey's bench.accuracy settings are those of its size in ringsim.studies.effect_costs.SIZES, and the
+    schema's defaults
     are the quick size's, so a size means the same numbers on the command line and in the workflow."""
     config = yaml.safe_load((ROOT / "config" / name).read_text(encoding="utf-8"))["bench"]["accuracy"]
     expected = bench.SIZES[size]
@@ -271,7 +274,7 @@ def test_speed_study_warms_the_aggregating_scene_until_it_aggregates() -> None:
     """The speed study's 145 000 km state: fast mode for at least the minimum, then orbit by orbit until an orbit
     finds the asked busy fraction or the maximum has passed (thresholds that always and never hold, on a small
     layer); a maximum below the minimum is refused before any work."""
-    from ringsim.speed import SpeedSettings, prepared_aggregated
+    from ringsim.studies.speed import SpeedSettings, prepared_aggregated
 
     scene = Scene.standard(n_particles=60, gravity={"r_grav": 12.0})
     state, done, fraction = prepared_aggregated(scene, 0.004, 0.01, busy=0.0)
@@ -286,7 +289,7 @@ def test_speed_study_times_the_gravity_sums_alone_once_per_refresh() -> None:
     """The speed study's floor: gravity refreshes per orbit are one per ΔT (1000 at the paper's ΔT = 0.001
     orbit, 200 at 0.005), and timing the sums alone leaves the given state as it was."""
     from ringsim.simulation import Simulation
-    from ringsim.speed import gravity_alone, refreshes_per_orbit
+    from ringsim.studies.speed import gravity_alone, refreshes_per_orbit
 
     assert refreshes_per_orbit(Scene.standard()) == pytest.approx(1000.0)
     assert refreshes_per_orbit(Scene.standard().with_values({"gravity.dt_orbits": 0.005})) == pytest.approx(200.0)

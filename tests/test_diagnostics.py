@@ -1,4 +1,5 @@
-"""Diagnostics (ringsim.diagnostics) against hand-computed values, closed forms, statistics of known random fields
+"""Diagnostics (ringsim.diagnostics.measures) against hand-computed values, closed forms, statistics of known random
+fields
 and independent brute-force implementations.
 
 The brute-force references here enumerate the shear-periodic images explicitly: image (n, m) of particle j is at
@@ -18,7 +19,7 @@ from scipy.sparse.csgraph import connected_components
 
 import ringsim
 from ringsim import Gravity, Scene, Simulation
-from ringsim import diagnostics as D
+from ringsim.diagnostics import measures as D
 
 OMEGA = 1.3139631580455198e-4  # s^-1, a = 130000 km
 
@@ -651,9 +652,9 @@ def test_accretion_summary_without_clumps_or_samples():
 
 
 def watched_stop(times: np.ndarray, lab: np.ndarray, discard: float) -> float | None:
-    """Where a run watching for its accretion (ringsim.run.AccretionWatch, looked for every orbit) stops: the
+    """Where a run watching for its accretion (ringsim.run.runner.AccretionWatch, looked for every orbit) stops: the
     time of the confirming clump's sample, or None."""
-    from ringsim.run import AccretionWatch
+    from ringsim.run.runner import AccretionWatch
 
     watch = AccretionWatch(discard, n_min=20)
     for k in range(10, len(times) + 1, 10):

@@ -7,7 +7,7 @@ equations under gravity's linear expansion and sub-steps only the busy ones by p
   orbit is exact to ~1e-16 per step for free motion, and the busy group runs paper mode's arithmetic;
 - no contact is met late: counters["deep_onsets"] (onsets deeper than two steps of approach) stays zero;
 - mixed-precision gravity is within 1e-4 of double precision.
-The statistical equality over seeds and orbits is the validation benchmark (ringsim.validation).
+The statistical equality over seeds and orbits is the validation benchmark (ringsim.studies.fast_validation).
 """
 
 from __future__ import annotations

@@ -48,7 +48,7 @@ from scipy.spatial import cKDTree
 import ringsim
 from ringsim import Friction, Gravity, Scene, Simulation, Sizes
 from ringsim.cli import load_scene
-from ringsim.diagnostics import Box, aggregate_properties, find_clumps
+from ringsim.diagnostics.measures import Box, aggregate_properties, find_clumps
 from ringsim.initial import friction_spins, into_box, packed_aggregate, tau_for_box_side
 
 SCENES = Path(__file__).resolve().parents[1] / "config" / "scenes"

@@ -21,7 +21,7 @@ from two_body import peak_overlap
 
 import ringsim
 from ringsim import Scene
-from ringsim.run import RunSettings, run
+from ringsim.run.runner import RunSettings, run
 
 SCENES = Path(__file__).resolve().parent.parent / "config" / "scenes"
 PRESETS = ("stiff_springs", "strong_dissipation", "mass_ratio_1000", "dense_packing")

@@ -32,8 +32,8 @@ import yaml
 
 import ringsim
 from ringsim import Friction, Gravity, Impacts, Scene, Simulation
-from ringsim.diagnostics import Box, velocity_dispersions
-from ringsim.run import RunError, RunSettings, checkpoint_path, load_checkpoint, run, run_identity
+from ringsim.diagnostics.measures import Box, velocity_dispersions
+from ringsim.run.runner import RunError, RunSettings, checkpoint_path, load_checkpoint, run, run_identity
 
 PRESET = Path(__file__).resolve().parents[1] / "config" / "scenes" / "dense_packing.yaml"
 
@@ -642,7 +642,7 @@ def test_non_finite_state_in_a_run_writes_nothing_and_keeps_a_resumable_checkpoi
     """`ringsim run` meeting the core's non-finite error stops with RunError naming the particle and the time,
     writes no output and no temporary file, and leaves its checkpoint (0.2 orbit) intact: resumed with a sound
     simulation it finishes with data bit-identical to an uninterrupted run."""
-    import ringsim.run as run_module
+    import ringsim.run.runner as run_module
 
     settings = FAIL_SETTINGS
     out = tmp_path / "poisoned.nc"

@@ -9,7 +9,8 @@ from typing import Any
 
 import pytest
 
-from ringsim import Scene, _core, parameters, survey
+from ringsim import Scene, _core, parameters
+from ringsim.survey import plan as survey
 
 
 def test_generated_files_are_current():

@@ -1,4 +1,4 @@
-"""The distance refinement's planner (ringsim.refine) on synthetic outcomes, no simulations: monotone transitions
+"""The distance refinement's planner (ringsim.survey.refine) on synthetic outcomes, no simulations: monotone transitions
 give the fixed grid's accretion distances from a fraction of its runs; non-monotone ones have every bracket where
 an outcome changes refined; the plan's rounds are bounded before any run; bad grids are refused."""
 
@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from ringsim.analysis import accretion_distances
-from ringsim.refine import Refinement, brackets, next_distances, plan_rounds, run_counts, transition_model
+from ringsim.diagnostics.analysis import accretion_distances
+from ringsim.survey.refine import Refinement, brackets, next_distances, plan_rounds, run_counts, transition_model
 
 SEEDS = 20
 STANDARD = Refinement(tuple(range(120_000, 160_001, 8000)), 1000)
@@ -90,7 +90,7 @@ def test_every_bracket_where_an_outcome_changes_is_refined() -> None:
 
 
 def test_a_change_between_two_coarse_distances_with_equal_outcomes_is_not_seen() -> None:
-    """The limit said in ringsim.refine: an excursion that starts and ends between two neighbouring coarse
+    """The limit said in ringsim.survey.refine: an excursion that starts and ends between two neighbouring coarse
     distances is invisible to the plan (as to any grid of that spacing); the fixed grid at the resolution sees it."""
 
     def outcome(a: int) -> tuple[int, int]:
@@ -150,8 +150,8 @@ def test_row_plans_of_config_table2() -> None:
     import csv
     from pathlib import Path
 
-    from ringsim import survey
-    from ringsim.refine import row_plans
+    from ringsim.survey import plan as survey
+    from ringsim.survey.refine import row_plans
 
     root = Path(__file__).resolve().parents[1]
     schema = root / "config" / "schema.yaml"
@@ -172,7 +172,7 @@ def test_fixed_grid_cost_estimate_from_measured_runs() -> None:
     """Each fixed distance costs its seeds at the nearest measured distance's mean: 130 000 km (two 50-orbit runs of
     40 and 60 s) and 150 000 km (one run stopped at 12.5 orbits after 50 s: 200 s extrapolated to 50 orbits, or a
     measured full-length accreting run's 900 s); a grid of 125, 130, 140, 145 and 150 000 km with 20 seeds."""
-    from ringsim.onsets import fixed_grid_core_hours
+    from ringsim.diagnostics.onsets import fixed_grid_core_hours
 
     runs = [
         {"a_km": 130_000, "wall_seconds": 40.0, "orbits": 50.0, "stopped_early": 0},
@@ -191,7 +191,7 @@ def test_onset_tables_round_trip_and_refuse_damage(tmp_path) -> None:
     import subprocess
     import sys
 
-    from ringsim import onsets
+    from ringsim.diagnostics import onsets
 
     runs = [
         {"experiment": "standard", "value": "all", "a_km": a, "seed": s, "accreted": int(a >= 140_000),

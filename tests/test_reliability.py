@@ -24,8 +24,9 @@ import xarray as xr
 import yaml
 
 import ringsim
-from ringsim import Friction, Gravity, Impacts, Scene, Sizes, cli, files
-from ringsim.run import CheckpointError, RunSettings, checkpoint_path, run
+from ringsim import Friction, Gravity, Impacts, Scene, Sizes, cli
+from ringsim.run import files
+from ringsim.run.runner import CheckpointError, RunSettings, checkpoint_path, run
 
 SMALL = Scene(n_particles=60, a_km=135_000, gravity=Gravity(r_grav=11.0), seed=3)
 QUICK = RunSettings(orbits=0.6, sample_every=0.1, snapshot_every=0.3, checkpoint_every=0.2, n_min=10, discard=0.0)
@@ -42,11 +43,11 @@ def no_work(monkeypatch: pytest.MonkeyPatch) -> None:
     def refuse(*args: Any, **kwargs: Any) -> Any:
         raise WorkStarted("work started before the refusal")
 
-    monkeypatch.setattr("ringsim.run.Simulation", refuse)
+    monkeypatch.setattr("ringsim.run.runner.Simulation", refuse)
     monkeypatch.setattr("ringsim.simulation.Simulation", refuse)
-    monkeypatch.setattr("ringsim.bench.effect_costs", refuse)
-    monkeypatch.setattr("ringsim.bench.accuracy_cost", refuse)
-    monkeypatch.setattr("ringsim.speed.speed_study", refuse)
+    monkeypatch.setattr("ringsim.studies.effect_costs.effect_costs", refuse)
+    monkeypatch.setattr("ringsim.studies.effect_costs.accuracy_cost", refuse)
+    monkeypatch.setattr("ringsim.studies.speed.speed_study", refuse)
 
 
 def refused(capsys: pytest.CaptureFixture[str], *args: str) -> str:
@@ -168,7 +169,7 @@ def test_a_window_too_short_for_accretion_is_refused_where_accretion_is_compared
 
 
 def test_a_survey_refuses_runs_too_short_for_accretion(tmp_path: Path) -> None:
-    from ringsim import survey
+    from ringsim.survey import plan as survey
 
     root = Path(__file__).resolve().parents[1] / "config"
     config = yaml.safe_load((root / "smoke.yaml").read_text(encoding="utf-8"))
@@ -327,7 +328,7 @@ KILL_AT_RENAME = textwrap.dedent(
     import os, signal, sys
     from pathlib import Path
     from ringsim import Gravity, Scene
-    from ringsim.run import CHECKPOINT_SUFFIX, RunSettings, run
+    from ringsim.run.runner import CHECKPOINT_SUFFIX, RunSettings, run
 
     out, nth, when = Path(sys.argv[1]), int(sys.argv[2]), sys.argv[3]
     replace, seen = os.replace, [0]
@@ -374,8 +375,8 @@ def test_killed_between_a_checkpoints_write_and_its_rename_resumes_bit_for_bit(t
 
 
 def test_a_slurm_cluster_whose_status_command_cannot_see_the_jobs_is_named() -> None:
-    """The workflow's onstart check (ringsim.slurm), on `scontrol show config` as clusters print it."""
-    from ringsim import slurm
+    """The workflow's onstart check (ringsim.survey.slurm), on `scontrol show config` as clusters print it."""
+    from ringsim.survey import slurm
 
     none = {"AccountingStorageType": "accounting_storage/none", "MinJobAge": "300 sec"}
     dbd = {"AccountingStorageType": "accounting_storage/slurmdbd", "MinJobAge": "300 sec"}

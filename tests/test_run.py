@@ -18,7 +18,7 @@ import yaml
 
 import ringsim
 from ringsim import Gravity, Scene, Simulation
-from ringsim.run import RunError, RunSettings, checkpoint_path, run
+from ringsim.run.runner import RunError, RunSettings, checkpoint_path, run
 
 # A small self-gravitating scene: N = 100 gives L = 35.4 m and D_clump = 11 m, so eq. (11) admits r_grav = 15 m.
 SMALL = Scene(n_particles=100, a_km=135_000, gravity=Gravity(r_grav=15.0), seed=4)
@@ -244,7 +244,7 @@ def test_a_run_stopped_at_its_accretion_keeps_the_onset(tmp_path: Path) -> None:
     """On the same seeds, with and without stop_when_accreted: identical accretion begins / continuous distances
     and per-run accreted_2, T_acc and N_acc; the stopped runs end 2 orbits after the first post-discard aggregate
     at the latest check (every orbit), say so in their attributes and leave the whole-run measures unmeasured."""
-    from ringsim.analysis import accretion_distances
+    from ringsim.diagnostics.analysis import accretion_distances
 
     distances, seeds = (125_000.0, 160_000.0), (1, 2)
     whole_settings = RunSettings(orbits=6, discard=2, n_min=10, checkpoint_every=0, max_overlap=0.45)
@@ -294,8 +294,8 @@ def test_impacts_count_for_both_particles(tmp_path: Path) -> None:
     rest in a plain periodic box) is one impact for each of the two, 2/12 impacts per particle."""
     from two_body import free_scene
 
-    from ringsim.accuracy import pair_state
-    from ringsim.run import Sampler
+    from ringsim.run.runner import Sampler
+    from ringsim.studies.accuracy import pair_state
 
     scene = free_scene().with_values({"n_particles": 12})
     radii = np.ones(12)

@@ -1,4 +1,4 @@
-"""ringsim.survey: a survey configuration validated with messages that name the key, its grids, the typed run
+"""ringsim.survey.plan: a survey configuration validated with messages that name the key, its grids, the typed run
 paths, and the sharing of identical runs between experiments (config/smoke.yaml, config.yaml, paper.yaml)."""
 
 from __future__ import annotations
@@ -12,10 +12,10 @@ from typing import Any
 import pytest
 import yaml
 
-from ringsim import survey
-from ringsim.run import RunSettings
+from ringsim.run.runner import RunSettings
 from ringsim.scene import Scene
-from ringsim.survey import ConfigError, Run
+from ringsim.survey import plan as survey
+from ringsim.survey.plan import ConfigError, Run
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = ROOT / "config" / "schema.yaml"
@@ -297,7 +297,7 @@ SMOKE_TWINS: dict[tuple[str, str], tuple[str, str]] = {
 
 
 def expected_points(config: dict[str, Any]) -> dict[tuple[str, str], set[tuple[int, int]]]:
-    """(experiment, label) -> {(a_km, seed)} read from the YAML without ringsim.survey."""
+    """(experiment, label) -> {(a_km, seed)} read from the YAML without ringsim.survey.plan."""
 
     def grid(spec: Any) -> list[int]:
         if isinstance(spec, dict):

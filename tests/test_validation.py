@@ -1,4 +1,5 @@
-"""The validation benchmark of fast mode against paper mode (ringsim.validation): its statistics and its kept
+"""The validation benchmark of fast mode against paper mode (ringsim.studies.fast_validation): its statistics and
+its kept
 run summaries, on runs far too short to say anything of the physics (that is the benchmark's own job)."""
 
 from __future__ import annotations
@@ -8,8 +9,9 @@ import json
 
 import pytest
 
-from ringsim import Scene, validation
-from ringsim.run import RunSettings
+from ringsim import Scene
+from ringsim.run.runner import RunSettings
+from ringsim.studies import fast_validation as validation
 
 SETTINGS = RunSettings(orbits=0.3, discard=0.1, sample_every=0.05, snapshot_every=0.3, checkpoint_every=0)
 

@@ -30,7 +30,8 @@ import pytest
 import yaml
 from test_survey import INVALID, PAPER_RUNS
 
-from ringsim import onsets, survey
+from ringsim.diagnostics import onsets
+from ringsim.survey import plan as survey
 
 pytestmark = pytest.mark.workflow
 
@@ -219,7 +220,7 @@ def test_refined_survey_end_to_end(tmp_path: Path) -> None:
     distances; no bracket wider than the resolution is left where an outcome changes; runs stop at their accretion."""
     import xarray as xr
 
-    from ringsim.refine import Refinement, brackets
+    from ringsim.survey.refine import Refinement, brackets
 
     config = write_config(tmp_path / "refined.yaml", refined_config())
     workdir = tmp_path / "work"

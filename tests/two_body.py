@@ -1,7 +1,8 @@
 """Two particles in free space and the impact model's closed forms, shared by the contact tests.
 
 The impact helpers themselves (pair set-up, the run through one impact, touch and separation on the free flight)
-live in ringsim.accuracy, which the accuracy-versus-cost study (ringsim bench --study accuracy) uses too; they are
+live in ringsim.studies.accuracy, which the accuracy-versus-cost study (ringsim bench --study accuracy) uses too;
+they are
 re-exported here under their old names."""
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ringsim import Friction, Gravity, Impacts, Scene
-from ringsim.accuracy import Impact, flight_roots, impact, pair_state, run_through_impact, sphere_masses
+from ringsim.studies.accuracy import Impact, flight_roots, impact, pair_state, run_through_impact, sphere_masses
 
 __all__ = [
     "V_IMPACT",

@@ -4,11 +4,11 @@ scenes in physical units, the simulation object and the command line."""
 
 from __future__ import annotations
 
-from . import _core
-from ._core import SATURN_GM, G, bridges_eps, clipped_dashpot, damping_for_restitution
-from .scene import Scene
-from .scene_fields import Friction, Gravity, Impacts, Sizes
-from .simulation import Simulation
+from ringsim import _core
+from ringsim._core import SATURN_GM, G, bridges_eps, clipped_dashpot, damping_for_restitution
+from ringsim.scene import Scene
+from ringsim.scene_fields import Friction, Gravity, Impacts, Sizes
+from ringsim.simulation import Simulation
 
 __version__: str = _core.__version__
 

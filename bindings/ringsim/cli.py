@@ -6,44 +6,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
 
-from .files import check_output, read_yaml
-from .provenance import cpu_model
-from .run import RunSettings
-from .scene import Scene
+from ringsim.provenance import cpu_model
+from ringsim.run.files import check_output, read_yaml
+from ringsim.run.runner import RunSettings
+from ringsim.scene import Scene, overrides
 
 PRESETS: dict[str, Callable[[], Scene]] = {"standard": Scene.standard}
 RUN_DEFAULTS = RunSettings()
-
-
-NON_FINITE = {"nan": math.nan, "inf": math.inf, "+inf": math.inf, "-inf": -math.inf}
-
-
-def parse_value(text: str) -> Any:
-    """A --set value: JSON where it parses (numbers, true/false, null), nan and inf as the numbers they are (so the
-    range check, not the type check, refuses them), else the plain string."""
-    if text.strip().lower() in NON_FINITE:
-        return NON_FINITE[text.strip().lower()]
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError:
-        return text
-
-
-def overrides(assignments: Sequence[str]) -> dict[str, Any]:
-    """``key=value`` strings (dotted keys for groups: ``friction.k_f=0.1``) as a mapping for Scene.with_values."""
-    values: dict[str, Any] = {}
-    for assignment in assignments:
-        key, sep, text = assignment.partition("=")
-        if not sep or not key.strip():
-            raise ValueError(f"--set {assignment!r} is not allowed: must be key=value, e.g. a_km=140000")
-        values[key.strip()] = parse_value(text)
-    return values
 
 
 def load_scene(name: str, assignments: Sequence[str], seed: int | None = None) -> Scene:
@@ -65,8 +38,8 @@ def load_scene(name: str, assignments: Sequence[str], seed: int | None = None) -
 
 
 def simulate(args: argparse.Namespace) -> int:
-    from .run import RunError, check_overlap
-    from .simulation import Simulation
+    from ringsim.run.runner import RunError, check_overlap
+    from ringsim.simulation import Simulation
 
     scene = load_scene(args.scene, args.set, args.seed)
     derived = scene.derived  # validates before any work
@@ -114,7 +87,7 @@ def simulate(args: argparse.Namespace) -> int:
 
 
 def run_command(args: argparse.Namespace) -> int:
-    from .run import Progress, RunError, run
+    from ringsim.run.runner import Progress, RunError, run
 
     scene = load_scene(args.scene, args.set, args.seed)
     settings = RunSettings(
@@ -149,7 +122,7 @@ def _float_list(text: str, what: str) -> tuple[float, ...]:
 
 
 def bench(args: argparse.Namespace) -> int:
-    from . import bench as benchmarks
+    from ringsim.studies import effect_costs as benchmarks
 
     if args.json is not None:
         check_output(args.json, "--json")
@@ -159,7 +132,7 @@ def bench(args: argparse.Namespace) -> int:
         raise ValueError(f"--a-km {args.a_km:g}: {err}") from err
 
     if args.study == "speed":
-        from .speed import SpeedSettings, format_speed_table, speed_study
+        from ringsim.studies.speed import SpeedSettings, format_speed_table, speed_study
 
         if any(v is not None for v in (args.size, args.samples, args.speeds, args.knobs, args.survey)):
             raise ValueError("--size, --samples, --speeds, --knobs and --survey belong to --study accuracy")
@@ -206,7 +179,7 @@ def bench(args: argparse.Namespace) -> int:
         )
         plan = None
         if args.survey:
-            from .survey import ConfigError, load
+            from ringsim.survey.plan import ConfigError, load
 
             schema = Path(args.schema) if args.schema else Path(args.survey).parent / "schema.yaml"
             try:
@@ -232,10 +205,12 @@ def bench(args: argparse.Namespace) -> int:
 
 
 def refine_plan(args: argparse.Namespace) -> int:
-    """Runs of each Table 2 row's adaptive plan against the fixed grid (ringsim.refine.row_plans)."""
+    """Runs of each Table 2 row's adaptive plan against the fixed grid (ringsim.survey.refine.row_plans)."""
     import csv
 
-    from . import onsets, refine, survey
+    from ringsim.diagnostics import onsets
+    from ringsim.survey import plan as survey
+    from ringsim.survey import refine
 
     schema = Path(args.schema) if args.schema else Path(args.config).resolve().parent / "schema.yaml"
     try:
@@ -296,8 +271,8 @@ def refine_plan(args: argparse.Namespace) -> int:
 
 
 def onsets_command(args: argparse.Namespace) -> int:
-    """A committed onset table's accretion distances, fractions per distance and cost (ringsim.onsets)."""
-    from . import onsets
+    """A committed onset table's accretion distances, fractions per distance and cost (ringsim.diagnostics.onsets)."""
+    from ringsim.diagnostics import onsets
 
     table = onsets.read_csv(args.file)
     print(" · ".join(f"{k}: {v}" for k, v in table.provenance.items()))
@@ -322,8 +297,8 @@ def onsets_command(args: argparse.Namespace) -> int:
 
 
 def animate_command(args: argparse.Namespace) -> int:
-    """A run file's snapshots as a movie (ringsim.animate)."""
-    from . import animate
+    """A run file's snapshots as a movie (ringsim.run.animate)."""
+    from ringsim.run import animate
 
     if Path(args.output).exists() and not args.force:
         raise ValueError(f"-o {args.output} exists: add --force to overwrite it")
@@ -459,7 +434,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     v.set_defaults(run=None)
     known, rest = parser.parse_known_args(argv)
     if known.command == "validate-fast":
-        from .validation import main as validate
+        from ringsim.studies.fast_validation import main as validate
 
         return validate(rest)
     args = parser.parse_args(argv)

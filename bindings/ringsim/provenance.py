@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import platform
 
-from . import _core
+from ringsim import _core
 
 
 def cpu_model() -> str:

@@ -10,17 +10,19 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import json
+import math
 import numbers
 import types
 import typing
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from . import _core
-from .scene_fields import Friction, Gravity, Impacts, SceneFields, Sizes
+from ringsim import _core
+from ringsim.scene_fields import Friction, Gravity, Impacts, SceneFields, Sizes
 
 __all__ = ["Friction", "Gravity", "Impacts", "Scene", "Sizes"]  # the groups' records come from the table
 
@@ -166,3 +168,28 @@ def _fill(target: Any, source: Any, prefix: str) -> None:
             _fill(getattr(target, f.name), value, name + ".")
             continue
         setattr(target, f.name, _core_value(name, hints[f.name], value))
+
+
+NON_FINITE = {"nan": math.nan, "inf": math.inf, "+inf": math.inf, "-inf": -math.inf}
+
+
+def parse_value(text: str) -> Any:
+    """A --set value: JSON where it parses (numbers, true/false, null), nan and inf as the numbers they are (so the
+    range check, not the type check, refuses them), else the plain string."""
+    if text.strip().lower() in NON_FINITE:
+        return NON_FINITE[text.strip().lower()]
+    try:
+        return json.loads(text)
+    except json.JSONDecodeError:
+        return text
+
+
+def overrides(assignments: Sequence[str]) -> dict[str, Any]:
+    """``key=value`` strings (dotted keys for groups: ``friction.k_f=0.1``) as a mapping for Scene.with_values."""
+    values: dict[str, Any] = {}
+    for assignment in assignments:
+        key, sep, text = assignment.partition("=")
+        if not sep or not key.strip():
+            raise ValueError(f"--set {assignment!r} is not allowed: must be key=value, e.g. a_km=140000")
+        values[key.strip()] = parse_value(text)
+    return values

@@ -7,8 +7,8 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from . import _core
-from .scene import Scene
+from ringsim import _core
+from ringsim.scene import Scene
 
 FloatArray = npt.NDArray[np.float64]
 

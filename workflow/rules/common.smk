@@ -1,5 +1,5 @@
 # Helpers shared by the rules: the files each table and figure reads, a run's parameters and resources. They
-# use SURVEY, the validated plan the Snakefile made with ringsim.survey (which the scripts use on their own too).
+# use SURVEY, the validated plan the Snakefile made with ringsim.survey.plan (which the scripts use on their own too).
 
 import json
 import os
@@ -8,7 +8,7 @@ from pathlib import Path
 EXPERIMENTS = list(SURVEY.experiments)
 TABLES = list(ringsim_survey.TABLES)
 FIGURES = list(ringsim_survey.FIGURES)
-# The experiments each table and figure rests on, and the figures that read run files (ringsim.survey).
+# The experiments each table and figure rests on, and the figures that read run files (ringsim.survey.plan).
 TABLE_EXPERIMENTS = ringsim_survey.TABLE_EXPERIMENTS
 FIGURE_EXPERIMENTS = ringsim_survey.FIGURE_EXPERIMENTS
 FIGURE_RUNS = ringsim_survey.FIGURE_RUNS

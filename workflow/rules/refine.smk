@@ -1,4 +1,4 @@
-# Distances refined where the accretion outcome changes (ringsim.refine): for a value whose a_km is
+# Distances refined where the accretion outcome changes (ringsim.survey.refine): for a value whose a_km is
 # {coarse, resolution}, round k reads the runs of every distance planned so far and adds the midpoints of the
 # brackets where "some seed accretes" or "every seed accretes" changes. Each round is a checkpoint: the runs of
 # round k + 1 are known only once round k is written. The number of rounds is fixed by the coarse grid, so a

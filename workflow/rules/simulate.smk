@@ -1,5 +1,5 @@
-# One simulation per (experiment, value, distance, seed): one netCDF file (ringsim.run), single-threaded.
-# Identical scenes shared by several experiments are simulated once (ringsim.survey).
+# One simulation per (experiment, value, distance, seed): one netCDF file (ringsim.run.runner), single-threaded.
+# Identical scenes shared by several experiments are simulated once (ringsim.survey.plan).
 
 
 rule simulate:

@@ -26,8 +26,8 @@ from matplotlib.axes import Axes
 from matplotlib.collections import EllipseCollection
 from matplotlib.patches import Circle, Polygon, Rectangle
 
-from ringsim import diagnostics
-from ringsim.diagnostics import Box
+from ringsim.diagnostics import measures as diagnostics
+from ringsim.diagnostics.measures import Box
 
 
 @dataclass
@@ -123,7 +123,8 @@ def snapshot_runs(inp: Inputs) -> list[Run]:
 
 def unwrapped_clump(run: Run, s: int) -> tuple[Any, FloatArray | None]:
     """Members of the largest clump (clump_label == 0 at the sample nearest snapshot s) and their
-    image-consistent positions (ringsim.diagnostics.find_clumps on the snapshot; None when it finds no clump)."""
+    image-consistent positions (ringsim.diagnostics.measures.find_clumps on the snapshot; None when it finds no
+    clump)."""
     members = run.labels(s) == 0
     if not members.any():
         return members, None
@@ -467,7 +468,7 @@ def fig02(inp: Inputs) -> None:
         _xy_labels(ax, run)
     for ax in flat[len(runs) :] if runs else flat[1:]:
         ax.set_visible(False)
-    extra = f"H_q with q_H = {q:g}, m_x = m_y = {m} (ringsim.diagnostics.renyi_entropy) on the final snapshot"
+    extra = f"H_q with q_H = {q:g}, m_x = m_y = {m} (ringsim.diagnostics.measures.renyi_entropy) on the final snapshot"
     if paper:
         extra += "; the paper (N = 5000, L = 250 m) has " + ", ".join(
             f"L/λ_cr = {v:g} at a = {fmt_km(a)} km" for a, v in paper

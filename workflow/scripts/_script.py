@@ -39,14 +39,14 @@ REPO = Path(__file__).resolve().parents[2]
 
 def plan_from_config(config_path: str) -> Any:
     """The survey plan of a configuration file, validated as the Snakefile does (for a script run on its own)."""
-    from ringsim import survey
+    from ringsim.survey import plan as survey
 
     return survey.load(config_path, REPO / "config" / "schema.yaml")
 
 
 def write_dataset(dataset: Any, output: str) -> None:
-    """ringsim.run.write_atomic into a folder made if needed: the output appears only complete."""
-    from ringsim.run import write_atomic
+    """ringsim.run.runner.write_atomic into a folder made if needed: the output appears only complete."""
+    from ringsim.run.runner import write_atomic
 
     out = Path(output)
     out.parent.mkdir(parents=True, exist_ok=True)

@@ -163,7 +163,7 @@ def main() -> None:
     args = parser.parse_args()
     survey: dict[str, Any] = {"label": "accuracy study", "reduced": ""}
     if args.survey_config:
-        from ringsim.survey import survey_info
+        from ringsim.survey.plan import survey_info
 
         survey = survey_info(plan_from_config(args.survey_config))
     with logged(None) as logger:

@@ -1,4 +1,4 @@
-"""Analyses one gathered experiment (ringsim.analysis.analyse): accretion by methods 1-3, the accretion
+"""Analyses one gathered experiment (ringsim.diagnostics.analysis.analyse): accretion by methods 1-3, the accretion
 distances with bootstrap intervals over seeds, timescales and steady-state properties.
 
 Outside Snakemake:  python workflow/scripts/analyse.py results/datasets/friction.nc -o friction_analysis.nc
@@ -15,7 +15,7 @@ sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__)
 
 from _script import logged, write_dataset  # noqa: E402
 
-from ringsim import analysis  # noqa: E402
+from ringsim.diagnostics import analysis  # noqa: E402
 
 
 def analyse(dataset_path: str, output: str, bootstrap: dict | None, log: str | None) -> None:

@@ -143,7 +143,7 @@ def main() -> None:
     args = parser.parse_args()
     survey = None
     if args.survey_config:
-        from ringsim.survey import survey_info
+        from ringsim.survey.plan import survey_info
 
         survey = survey_info(plan_from_config(args.survey_config))
     figure(args.figure, args.analyses, args.datasets, args.runs, args.output, survey, args.reference_dir, None)

@@ -1,4 +1,4 @@
-"""Gathers an experiment's run files into one netCDF dataset (ringsim.analysis.gather).
+"""Gathers an experiment's run files into one netCDF dataset (ringsim.diagnostics.analysis.gather).
 
 Outside Snakemake:
     python workflow/scripts/gather.py --config config/config.yaml --experiment friction -o friction.nc
@@ -17,8 +17,8 @@ sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__)
 
 from _script import logged, plan_from_config, write_dataset  # noqa: E402
 
-from ringsim import analysis  # noqa: E402
-from ringsim.survey import experiment_json, survey_info  # noqa: E402
+from ringsim.diagnostics import analysis  # noqa: E402
+from ringsim.survey.plan import experiment_json, survey_info  # noqa: E402
 
 
 def with_refined(files: list[str], experiment: dict, plans: list[str]) -> tuple[list[str], dict]:

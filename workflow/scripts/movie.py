@@ -1,4 +1,4 @@
-"""The survey's movie: the snapshots of one accreting run of the aggregates experiment (ringsim.animate), the
+"""The survey's movie: the snapshots of one accreting run of the aggregates experiment (ringsim.run.animate), the
 one that accreted first; where none accreted, the one whose largest clump held most of the mass, said so in
 results/figures/movie.json beside the GIF (the report's caption reads it).
 
@@ -54,7 +54,7 @@ def choose(run_files: Sequence[str]) -> dict[str, Any]:
 
 
 def write(run_files: Sequence[str], output: str) -> dict[str, Any]:
-    from ringsim import animate
+    from ringsim.run import animate
 
     chosen = choose(run_files)
     chosen.update(animate.animate(chosen["run"], output, fps=FPS, size_px=SIZE_PX))

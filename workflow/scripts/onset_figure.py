@@ -24,7 +24,7 @@ matplotlib.use("Agg")
 
 from _script import REPO, logged  # noqa: E402
 
-from ringsim import onsets  # noqa: E402
+from ringsim.diagnostics import onsets  # noqa: E402
 
 CONFIDENCE = 0.68  # the intervals of the report's accretion distances (bootstrap.confidence)
 

@@ -2,7 +2,7 @@
 accreted (method 1), when (T_acc) and after how many impacts per particle (N_acc), how long it ran, whether it
 stopped at its accretion, and its wall time; the provenance (survey, software, commit, CPU) in '#' lines.
 This is the summary committed under reports/table2/ from a Table 2 survey (config/table2.yaml), and what the
-report reads (ringsim.onsets) to show that survey beside the paper's and the quick survey's.
+report reads (ringsim.diagnostics.onsets) to show that survey beside the paper's and the quick survey's.
 
 Outside Snakemake:  python workflow/scripts/onsets.py results/datasets/standard.nc -o standard.csv
 or, from run files while a survey is still running (what has finished so far):
@@ -20,7 +20,7 @@ sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__)
 
 from _script import logged  # noqa: E402
 
-from ringsim import onsets  # noqa: E402
+from ringsim.diagnostics import onsets  # noqa: E402
 
 
 def write(dataset: str, output: str, log: str | None) -> None:

@@ -1,4 +1,4 @@
-"""One refinement round of a value's distances (ringsim.refine): reads the accretion outcome (method 1) of every
+"""One refinement round of a value's distances (ringsim.survey.refine): reads the accretion outcome (method 1) of every
 run planned so far and writes the distances so far plus the midpoints of the brackets where it changes. With
 "round": "final", lists the final plan's points and run files (final.json, what gather reads).
 
@@ -18,8 +18,8 @@ sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__)
 
 from _script import logged  # noqa: E402
 
-from ringsim import onsets  # noqa: E402
-from ringsim.refine import Refinement, brackets, next_distances  # noqa: E402
+from ringsim.diagnostics import onsets  # noqa: E402
+from ringsim.survey.refine import Refinement, brackets, next_distances  # noqa: E402
 
 
 def outcomes_of(files: list[str]) -> dict[int, tuple[int, int]]:

@@ -8,7 +8,7 @@ and the configuration and provenance of the survey.
 The page is reports/template.html with its $placeholders filled in.
 
 Outside Snakemake, in a folder whose results/ holds a finished survey (the experiments of each item are those of
-ringsim.survey, TABLE_EXPERIMENTS and FIGURE_EXPERIMENTS):
+ringsim.survey.plan, TABLE_EXPERIMENTS and FIGURE_EXPERIMENTS):
   python workflow/scripts/report.py --results results --config config/config.yaml -o results/report.html
   python workflow/scripts/report.py --results /tmp/smokerun/results --config config/smoke.yaml \\
       --figures /tmp/some_pngs --bench /tmp/bench.json --accuracy /tmp/accuracy.json -o /tmp/report.html
@@ -329,7 +329,7 @@ def fidelity_section(
 
     import xarray as xr
 
-    from ringsim import onsets
+    from ringsim.diagnostics import onsets
 
     title, text = caption(captions_dir, "onset_fraction")
     with open(reference_csv, encoding="utf-8", newline="") as f:
@@ -477,7 +477,7 @@ def measured_scale(config_json: str, run_files: Sequence[str]) -> dict[str, floa
     without run files or when the configuration does not plan)."""
     import netCDF4
 
-    from ringsim.survey import model_seconds, plan
+    from ringsim.survey.plan import model_seconds, plan
 
     if not run_files:
         return None
@@ -633,11 +633,12 @@ ACCRETION_HEADING = "Accretion outcome and steady state against each knob"
 
 def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, label: str, reduced: bool) -> str:
     """The accretion outcome's and the steady state's c_total deviation from each knob's most accurate value, from
-    the survey's own runs of the experiments that vary one numerical knob alone (ringsim.analysis.accretion_deviation,
+    the survey's own runs of the experiments that vary one numerical knob alone
+    (ringsim.diagnostics.analysis.accretion_deviation,
     in ACCRETION_KNOBS' order); '' when it has none of them."""
     import xarray as xr
 
-    from ringsim.analysis import accretion_deviation
+    from ringsim.diagnostics.analysis import accretion_deviation
     from ringsim.scene import Scene
 
     config = json.loads(config_json)
@@ -1043,7 +1044,7 @@ def main() -> None:
     parser.add_argument("--template", default=str(REPO / "reports" / "template.html"), help="the page skeleton")
     parser.add_argument("-o", "--output", help="the report (default: RESULTS/report.html)")
     args = parser.parse_args()
-    from ringsim.survey import FIGURE_EXPERIMENTS, TABLE_EXPERIMENTS, survey_info
+    from ringsim.survey.plan import FIGURE_EXPERIMENTS, TABLE_EXPERIMENTS, survey_info
 
     plan = plan_from_config(args.config)
     results = Path(args.results)

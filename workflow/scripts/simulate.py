@@ -16,7 +16,7 @@ sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__)
 
 from _script import logged  # noqa: E402
 
-from ringsim.run import Progress, RunSettings, checkpoint_path, run  # noqa: E402
+from ringsim.run.runner import Progress, RunSettings, checkpoint_path, run  # noqa: E402
 from ringsim.scene import Scene  # noqa: E402
 
 

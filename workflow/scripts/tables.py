@@ -7,7 +7,7 @@ results/tables/tableN.html (one <table> with its caption: a fragment the report 
   table3  steady state of identical particles at survey.steady_state.a_km: restitution, friction, optical_depth
   table4  steady state of the size distribution (sizes, value power_law) at that distance
 
-Outside Snakemake (a table reads the experiments ringsim.survey.TABLE_EXPERIMENTS gives it):
+Outside Snakemake (a table reads the experiments ringsim.survey.plan.TABLE_EXPERIMENTS gives it):
   python workflow/scripts/tables.py table2 --results results                # -> results/tables/table2.{csv,html}
   python workflow/scripts/tables.py table4 --results /tmp/smokerun/results --out /tmp/tables
 """
@@ -27,7 +27,7 @@ sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__)
 
 from _script import REPO, logged  # noqa: E402
 
-from ringsim.survey import SIZE_DISTRIBUTION_VALUE, TABLE_EXPERIMENTS  # noqa: E402
+from ringsim.survey.plan import SIZE_DISTRIBUTION_VALUE, TABLE_EXPERIMENTS  # noqa: E402
 
 G = 6.674e-11  # gravitational constant, m^3 kg^-1 s^-2
 PAPER = "Karjalainen &amp; Salo (2004)"

@@ -31,5 +31,5 @@ max-status-checks-per-second: 1  # squeue/sacct queries per second (one query co
 slurm-init-seconds-before-status-checks: 15  # first check 15 s after a submission (plugin default 40), then +10 s
                             # per check that finds nothing finished, up to 180 s
 # Without accounting (no slurmdbd: `sacct` says "accounting storage is disabled") add --slurm-status-command squeue;
-# the survey stops before submitting if it finds the status command cannot see the jobs (ringsim.slurm).
+# the survey stops before submitting if it finds the status command cannot see the jobs (ringsim.survey.slurm).
 printshellcmds: true

@@ -21,11 +21,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import parameters
-from .diagnostics import default_renyi_grid
-from .refine import Refinement
-from .run import RunSettings
-from .scene import Scene
+from ringsim import parameters
+from ringsim.diagnostics.measures import default_renyi_grid
+from ringsim.run.runner import RunSettings
+from ringsim.scene import Scene
+from ringsim.survey.refine import Refinement
 
 RUNS_DIR = "results/runs"
 DEFAULT_Q_H = 5.0  # the paper's q_H for N = 500, tau = 0.25
@@ -214,7 +214,7 @@ def distances(spec: Any, where: str = "a_km") -> list[int]:
 
 def grid(spec: Any, where: str = "a_km") -> tuple[tuple[int, ...], Refinement | None]:
     """A distances key: (the distances run first, the refinement or None). A fixed grid (a list or a range) is
-    run as it is; {coarse, resolution} runs its coarse grid, then refines it (ringsim.refine)."""
+    run as it is; {coarse, resolution} runs its coarse grid, then refines it (ringsim.survey.refine)."""
     if isinstance(spec, Mapping) and "coarse" in spec:
         coarse = tuple(distances(spec["coarse"], f"{where}.coarse"))
         try:
@@ -257,7 +257,8 @@ def model_seconds(scene: Scene, orbits: float) -> float:
     """Single-core seconds of `orbits` orbital periods of `scene` in paper mode by the planner's cost model: steps
     times (SECONDS_PER_STEP + N SECONDS_PER_PARTICLE_STEP) plus gravity refreshes times N(N-1)/2 pairs times
     SECONDS_PER_GRAVITY_PAIR. Its relative costs (N, ω0/Ω, ΔT, orbits) are what a survey estimate rests on; its
-    absolute scale is one machine's, which :func:`ringsim.bench.survey_core_hours` replaces by a measured one."""
+    absolute scale is one machine's, which :func:`ringsim.studies.effect_costs.survey_core_hours` replaces by a
+    measured one."""
     derived = scene.derived
     n = scene.n_particles
     steps = derived["steps_per_orbit"] * orbits

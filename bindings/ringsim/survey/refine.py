@@ -4,7 +4,8 @@ fraction of a fixed grid's runs.
 A configuration asks for ``a_km: {coarse: <grid>, resolution: 1000}``. The coarse grid runs first; then, round by
 round, every bracket of two neighbouring distances already run that is wider than the resolution and across which
 the outcome changes gets its midpoint (on the resolution grid anchored at the first coarse distance), until every
-such bracket is at the resolution. Two outcomes decide Table 2 (:func:`ringsim.analysis.accretion_distances`):
+such bracket is at the resolution. Two outcomes decide Table 2
+(:func:`ringsim.diagnostics.analysis.accretion_distances`):
 whether *some* seed accretes ("accretion begins": the smallest distance where one does) and whether *every* seed
 accretes ("continuous accretion": from where every seed does at every larger distance). A bracket is refined where
 either changes.
@@ -137,11 +138,12 @@ def row_plans(
     """For each refined value of survey `refined` that the paper's Table 2 has (`reference`: rows of
     reports/reference/table2.csv), the runs of its adaptive plan on :func:`transition_model` outcomes at the paper's
     distances against those of the same value's fixed grid in survey `fixed` (config/paper.yaml), and, given
-    `measured` (an onset table of the standard row, ringsim.onsets), core-hours: its mean core-seconds per run
-    scaled to the row by the planner's cost model (N, ω0/Ω, ΔT, orbits; ringsim.survey.model_seconds). A row with
+    `measured` (an onset table of the standard row, ringsim.diagnostics.onsets), core-hours: its mean core-seconds
+    per run
+    scaled to the row by the planner's cost model (N, ω0/Ω, ΔT, orbits; ringsim.survey.plan.model_seconds). A row with
     the scene of an earlier one (the standard case in each experiment) names it in "shares_runs_of": it costs
     nothing more."""
-    from .survey import model_seconds
+    from ringsim.survey.plan import model_seconds
 
     standard = refined.point_run("standard", "all", 130_000, 1)
     per_run = None

@@ -6,7 +6,7 @@ all numbers alike.
   restitution law, sizes, the stepping scheme).
 * :func:`accuracy_cost` (``ringsim bench --study accuracy``): every numerical knob over its values, the cost per
   orbit of the standard scene against the error each value makes, measured against the knob's most accurate
-  value (or against an exact answer where one exists; :mod:`ringsim.accuracy` holds the measures).
+  value (or against an exact answer where one exists; :mod:`ringsim.studies.accuracy` holds the measures).
 """
 
 from __future__ import annotations
@@ -23,11 +23,11 @@ from typing import Any
 
 import numpy as np
 
-from . import accuracy
-from .diagnostics import velocity_dispersions
-from .provenance import cpu_model, software
-from .scene import Friction, Gravity, Impacts, Scene, Sizes
-from .simulation import Simulation
+from ringsim.diagnostics.measures import velocity_dispersions
+from ringsim.provenance import cpu_model, software
+from ringsim.scene import Friction, Gravity, Impacts, Scene, Sizes
+from ringsim.simulation import Simulation
+from ringsim.studies import accuracy
 
 # --------------------------------------------------------------------------------------------------------------------
 # What each effect costs
@@ -467,11 +467,11 @@ def _measured(measure: str, raw: Any) -> dict[str, Any]:
 
 
 def survey_core_hours(plan: Any, s_per_orbit: Mapping[str, float], reference: Scene) -> dict[str, Any]:
-    """Core-hours of a survey plan (:class:`ringsim.survey.Survey`) with the planner's cost model rescaled to
+    """Core-hours of a survey plan (:class:`ringsim.survey.plan.Survey`) with the planner's cost model rescaled to
     measured costs: hours(mode) = Σ_runs model_seconds(run) × s_per_orbit[mode] / model_seconds(reference, 1 orbit)
     / 3600. The model gives each run's cost relative to the reference scene (N, ω0/Ω, ΔT, orbits); the measurement
     fixes the absolute scale on this machine, per stepping mode."""
-    from .survey import model_seconds
+    from ringsim.survey.plan import model_seconds
 
     model_total = plan.model_seconds()
     model_reference = model_seconds(reference, 1.0)

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from .analysis import accretion_distances, bootstrap_distances, wilson_interval
-from .files import open_run
+from ringsim.diagnostics.analysis import accretion_distances, bootstrap_distances, wilson_interval
+from ringsim.run.files import open_run
 
 COLUMNS = (
     "experiment",
@@ -63,7 +63,7 @@ class OnsetTable:
 
 
 def from_dataset(ds: Any) -> OnsetTable:
-    """The runs of a gathered experiment (ringsim.analysis.gather) with their onset results."""
+    """The runs of a gathered experiment (ringsim.diagnostics.analysis.gather) with their onset results."""
     experiment = str(ds.attrs["experiment"])
     runs = []
     for label in [str(v) for v in ds["value"].values]:

@@ -17,7 +17,8 @@ RK4 contacts, mixed-precision gravity) is held against paper mode's reference on
 compares the settings too: plain RK4 commits an onset at the end of the step its touch falls in and counts about
 ten times as many deep ones as the split, in either mode (docs/performance.md).
 
-Run it as ``ringsim validate-fast`` or ``python -m ringsim.validation`` (``--help`` for the settings); ``--jobs N``
+Run it as ``ringsim validate-fast`` or ``python -m ringsim.studies.fast_validation`` (``--help`` for the settings);
+``--jobs N``
 runs N at once, one process each. With ``--work-dir`` every run's summary is kept there as it finishes, named by a
 hash of its scene and settings: a second call with the same build reuses them, so an interrupted validation resumes,
 and calls over disjoint distances (on other machines) followed by one over all of them give the whole table.
@@ -41,10 +42,10 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from .analysis import run_summary
-from .provenance import cpu_model, software
-from .run import RunSettings, run
-from .scene import Scene
+from ringsim.diagnostics.analysis import run_summary
+from ringsim.provenance import cpu_model, software
+from ringsim.run.runner import RunSettings, run
+from ringsim.scene import Scene, overrides
 
 OBSERVABLES = ("c_total", "c_r", "c_local", "toomre_q", "impact_rate", "mean_H_q")
 MODES = ("paper", "fast")
@@ -311,8 +312,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--work-dir", type=Path, help="keep and reuse each run's summary here (resumable)")
     parser.add_argument("--jobs", type=int, default=1, help="runs at once, one process each (default %(default)s)")
     args = parser.parse_args(argv)
-    from .cli import overrides
-
     try:
         base = Scene.standard().with_values(overrides(args.set))
         settings = RunSettings(

@@ -16,9 +16,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from . import diagnostics
-from .diagnostics import Box
-from .files import open_run
+from ringsim.diagnostics import measures as diagnostics
+from ringsim.diagnostics.measures import Box
+from ringsim.run.files import open_run
 
 FloatArray = npt.NDArray[np.float64]
 _TOL = 1e-6  # orbits: sample times are multiples of the cadence up to rounding
@@ -339,7 +339,7 @@ def _numeric(labels: Sequence[str]) -> FloatArray | None:
 
 
 def _units(name: str) -> str:
-    from .run import VARIABLES
+    from ringsim.run.runner import VARIABLES
 
     return VARIABLES.get(name, ("1", ""))[0]
 

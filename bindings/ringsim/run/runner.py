@@ -24,12 +24,13 @@ from typing import Any, TextIO
 import numpy as np
 import numpy.typing as npt
 
-from . import _core, diagnostics
-from .diagnostics import Box
-from .files import check_output
-from .provenance import cpu_model, software
-from .scene import Scene
-from .simulation import Simulation
+from ringsim import _core
+from ringsim.diagnostics import measures as diagnostics
+from ringsim.diagnostics.measures import Box
+from ringsim.provenance import cpu_model, software
+from ringsim.run.files import check_output
+from ringsim.scene import Scene
+from ringsim.simulation import Simulation
 
 CHECKPOINT_SUFFIX = ".checkpoint.npz"
 RENYI_Q_DEFAULT = 5.0  # q_H of the paper's standard analysis

@@ -29,10 +29,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from . import _core
-from .provenance import cpu_model, software
-from .scene import Gravity, Scene
-from .simulation import Simulation
+from ringsim import _core
+from ringsim.provenance import cpu_model, software
+from ringsim.scene import Gravity, Scene
+from ringsim.simulation import Simulation
 
 MODES: dict[str, dict[str, Any]] = {
     "paper": {"stepping": "paper"},

@@ -1,5 +1,6 @@
 """How accurate a numerical setting is: the error measures of the accuracy-versus-cost study
-(``ringsim bench --study accuracy``, :func:`ringsim.bench.accuracy_cost`), and the two-body impact helpers the
+(``ringsim bench --study accuracy``, :func:`ringsim.studies.effect_costs.accuracy_cost`), and the two-body impact
+helpers the
 contact tests share (tests/two_body.py imports them from here).
 
 * Two-body impacts (:func:`impact`, :func:`restitution_errors`): two spheres alone in a big box, touching at a
@@ -30,11 +31,11 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ._core import bridges_eps
-from .diagnostics import aggregate_properties
-from .initial import into_box, packed_aggregate, tau_for_box_side
-from .scene import Friction, Scene, Sizes
-from .simulation import Simulation
+from ringsim._core import bridges_eps
+from ringsim.diagnostics.measures import aggregate_properties
+from ringsim.initial import into_box, packed_aggregate, tau_for_box_side
+from ringsim.scene import Friction, Scene, Sizes
+from ringsim.simulation import Simulation
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -320,7 +321,7 @@ def aggregate_scene(base: Scene, setup: AggregateSetup) -> Scene:
 @dataclass
 class AggregateRun:
     """Samples of an aggregate run: orbits and spin ω_z/Ω (from the angular momentum about the centre of mass,
-    :func:`ringsim.diagnostics.aggregate_properties`); and the run's core counters."""
+    :func:`ringsim.diagnostics.measures.aggregate_properties`); and the run's core counters."""
 
     orbits: FloatArray
     spin: FloatArray
@@ -388,7 +389,7 @@ def epicycle_cluster(
 ) -> tuple[FloatArray, FloatArray, FloatArray, float]:
     """(positions, velocities, radii, r_grav) of the cluster, centre of mass at rest at the origin; r_grav (m)
     covers every pair with a margin of 1.5 over the largest separation the epicycles reach."""
-    from ._core import G
+    from ringsim._core import G
 
     n = 1 + len(setup.epicycles)
     radii = np.array([setup.big] + [setup.moon] * (n - 1))
