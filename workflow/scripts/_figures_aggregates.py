@@ -4,7 +4,7 @@ fitted ellipsoids, and spin and axis ratios against r_p) and Fig. 13 (spin again
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -46,7 +46,7 @@ def fig12(inp: Inputs) -> None:
     ncols = min(n, 4)
     nrows_a = math.ceil(n / ncols)
     fig = plt.figure(figsize=(max(10.0, 3.3 * ncols + 1.0), 3.6 * nrows_a + 5.0), layout="constrained")
-    sub_a, sub_b = fig.subfigures(2, 1, height_ratios=[3.6 * nrows_a, 4.6])
+    sub_a, sub_b = cast(Any, fig.subfigures(2, 1, height_ratios=[3.6 * nrows_a, 4.6]))  # an array of two
     axes_a = sub_a.subplots(nrows_a, ncols, squeeze=False)
     flat = [ax for row in axes_a for ax in row]
     title = "Fig. 12: rotation and shape of the aggregates"
@@ -57,7 +57,7 @@ def fig12(inp: Inputs) -> None:
         x=0.01,
         ha="left",
     )
-    shapes = []
+    shapes: list[Any] = []
     for run in runs:
         s = len(run.snapshot_times()) - 1
         members, unwrapped = unwrapped_clump(run, s)

@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.layout_engine import ConstrainedLayoutEngine, TightLayoutEngine  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.ticker import FuncFormatter  # noqa: E402
 
@@ -31,7 +32,7 @@ FloatArray = npt.NDArray[np.float64]
 DPI = 110
 NO_AGGREGATE = "no aggregate formed in these runs"
 NO_DATA = "no data in these runs"
-COLOURS = plt.get_cmap("tab10").colors
+COLOURS = plt.get_cmap("tab10").colors  # type: ignore[attr-defined]  # a ListedColormap; the stub says Colormap
 
 # Text-value ids of the analysis parameters the paper states for the figures (reports/reference/text_values.yaml)
 TEXT_IDS = {
@@ -320,7 +321,7 @@ def finish(
         )
         bottom += (rows * 0.19 + 0.12) / height_in
     engine = fig.get_layout_engine()
-    if engine is not None and hasattr(engine, "set"):
+    if isinstance(engine, ConstrainedLayoutEngine | TightLayoutEngine):
         engine.set(rect=(0.0, bottom, 1.0, 1.0 - bottom))  # (left, bottom, width, height)
     fig.text(0.01, 0.01, "\n".join(lines), fontsize=7.5, color="0.25", ha="left", va="bottom", family="sans-serif")
     Path(output).parent.mkdir(parents=True, exist_ok=True)
@@ -475,7 +476,7 @@ def mark_distances(
 
 def include_paper_range(ax: Axes, experiment: str, ref: Reference, labels: Iterable[str]) -> None:
     """Widens the x range so that the paper's marks of the plotted values are visible."""
-    kms = []
+    kms: list[float] = []
     for label in labels:
         d = ref.distances(experiment, label)
         if d is not None:

@@ -25,7 +25,7 @@ from ringsim.survey.refine import Refinement, brackets, next_distances  # noqa: 
 def outcomes_of(files: list[str]) -> dict[int, tuple[int, int]]:
     """a_km -> (seeds that accrete, seeds run) from run files."""
     runs = onsets.from_runs(files, "", "", "", "").runs
-    return {f["a_km"]: (f["accreting"], f["seeds"]) for f in onsets.fractions(runs, 0.68)}
+    return {int(f["a_km"]): (int(f["accreting"]), int(f["seeds"])) for f in onsets.fractions(runs, 0.68)}
 
 
 def write_json(data: dict, output: str) -> None:

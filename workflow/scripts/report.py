@@ -842,14 +842,8 @@ def write_report(
 ) -> None:
     with logged(log) as logger:
         captions_dir = first_existing([*captions_dirs, REPO / "reports" / "captions"], "fig01.md", "captions")
-        template_file = next(
-            (
-                Path(p)
-                for p in [*template_paths, REPO / "reports" / "template.html"]
-                if Path(p).is_file() and Path(p).stat().st_size > 0
-            ),
-            None,
-        )
+        templates = [Path(p) for p in template_paths] + [REPO / "reports" / "template.html"]
+        template_file = next((p for p in templates if p.is_file() and p.stat().st_size > 0), None)
         if template_file is None:
             raise FileNotFoundError(f"no report template in {', '.join(template_paths)}")
         survey = Survey(analyses, run_files)

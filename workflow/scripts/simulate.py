@@ -7,8 +7,10 @@ where run.json holds {"scene": {...nested scene...}, "settings": {...RunSettings
 
 import argparse
 import json
+import logging
 import sys
 from pathlib import Path
+from typing import TextIO, cast
 
 # Snakemake runs a copy of this file from .snakemake/scripts/: its `snakemake` object knows the real folder
 _sm = globals().get("snakemake")
@@ -34,24 +36,24 @@ def simulate(params: str, output: str, log: str | None) -> None:
         logger.info("run %s: %s", out, "resuming from its checkpoint" if resume else "from the start")
         logger.info("scene %s", json.dumps(scene.as_dict()))
         try:
-            run(scene, out, settings, force=True, resume=resume, progress=Progress(settings.orbits, _Stream(logger)))
+            run(scene, out, settings, force=True, resume=resume, progress=Progress(settings.orbits, _stream(logger)))
         except ValueError as err:
             if not resume or "checkpoint" not in str(err):
                 raise
             logger.info("checkpoint not usable (%s): starting again", err)
-            run(scene, out, settings, force=True, resume=False, progress=Progress(settings.orbits, _Stream(logger)))
+            run(scene, out, settings, force=True, resume=False, progress=Progress(settings.orbits, _stream(logger)))
         logger.info("done")
 
 
 class _Stream:
     """Progress lines into the log."""
 
-    def __init__(self, logger: object) -> None:
+    def __init__(self, logger: logging.Logger) -> None:
         self.logger = logger
 
     def write(self, text: str) -> int:
         if text.strip():
-            self.logger.info(text.strip())  # type: ignore[attr-defined]
+            self.logger.info(text.strip())
         return len(text)
 
     def flush(self) -> None:
@@ -76,3 +78,8 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
+
+
+def _stream(logger: logging.Logger) -> TextIO:
+    """The log as the text stream ringsim's progress writes to (it uses write, flush and isatty alone)."""
+    return cast(TextIO, _Stream(logger))

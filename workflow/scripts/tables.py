@@ -317,8 +317,8 @@ def distance_html(
             for kind in ("begins", "continuous"):
                 km = r[f"{kind}_km_ours"]
                 interval = _interval(r[f"{kind}_lo_km_ours"], r[f"{kind}_hi_km_ours"], r["a_km_max"])
-                ours = fmt_km(km) if finite(km) else "<em>none within the grid</em>"
-                cells.append(f'<td class="num">{ours}<br><small>{interval}</small></td>')
+                found = fmt_km(km) if finite(km) else "<em>none within the grid</em>"
+                cells.append(f'<td class="num">{found}<br><small>{interval}</small></td>')
                 rp = sig(r[f"{kind}_r_p_ours"]) if finite(km) else ""
                 if finite(r[f"{kind}_r_p_extreme_ours"]):
                     rp += f"<br><small>{sig(r[f'{kind}_r_p_extreme_ours'])} extreme mass ratio</small>"
