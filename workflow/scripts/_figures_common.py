@@ -21,6 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
+from _text import same_label  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.layout_engine import ConstrainedLayoutEngine, TightLayoutEngine  # noqa: E402
@@ -118,16 +119,6 @@ def fmt_km(value: float) -> str:
     return f"{value:,.0f}".replace(",", "\u2009") if math.isfinite(value) else "–"
 
 
-def same_value(a: str, b: str) -> bool:
-    """Labels equal as text, or as numbers ('0.10' == '0.1')."""
-    if str(a).strip() == str(b).strip():
-        return True
-    try:
-        return math.isclose(float(a), float(b), rel_tol=1e-9, abs_tol=0.0)
-    except ValueError:
-        return False
-
-
 # --------------------------------------------------------------------------------------------------------------------
 # The paper's values
 
@@ -173,7 +164,7 @@ class Reference:
     def distances(self, experiment: str, label: str) -> tuple[float, float] | None:
         """(begins_km, continuous_km) of the paper's Table 1/2 row for an experiment's value label."""
         for row in self.rows:
-            if row.get("experiment") == experiment and same_value(row.get("value", ""), label):
+            if row.get("experiment") == experiment and same_label(row.get("value", ""), label):
                 return _float(row.get("begins_km")), _float(row.get("continuous_km"))
         return None
 
@@ -245,7 +236,7 @@ def value_label(ds: Any, label: str, with_q: bool = False) -> str:
         text = str(ds.attrs.get("experiment", "standard"))
     elif dim == "eps_n" and text == "bridges":
         text = r"$\epsilon_n(v_n)$ (Bridges et al.)"
-    elif dim == "k_f" and same_value(text, "0"):
+    elif dim == "k_f" and same_label(text, "0"):
         text = r"$k_f$ = 0 (no friction)"
     elif dim == "sizes":
         text = text.replace("_", " ")

@@ -17,7 +17,6 @@ ringsim.survey.plan, TABLE_EXPERIMENTS and FIGURE_EXPERIMENTS):
 import argparse
 import base64
 import datetime
-import html
 import json
 import math
 import os
@@ -33,36 +32,13 @@ _sm = globals().get("snakemake")
 sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__).resolve().parent))
 
 from _script import REPO, logged, plan_from_config  # noqa: E402
+from _text import NOT_MEASURED, PAPER_SHORT, esc, first_existing, is_number, same_label, sci, sig, signed  # noqa: E402
 
 PAPER = "Karjalainen, R. and Salo, H. (2004), Gravitational accretion of particles in Saturn's rings"
-PAPER_SHORT = "Karjalainen &amp; Salo (2004)"
 
 
 # --------------------------------------------------------------------------------------------------------------------
 # Text
-
-
-def esc(text: Any) -> str:
-    return html.escape(str(text), quote=True)
-
-
-def sig(x: Any, digits: int = 3) -> str:
-    """`digits` significant digits, without an exponent for ordinary magnitudes."""
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        return "–"
-    if not math.isfinite(x):
-        return "–"
-    if x == 0:
-        return "0"
-    decimals = max(0, digits - 1 - int(math.floor(math.log10(abs(x)))))
-    return f"{x:.{digits - 1}e}" if decimals > 8 else f"{x:.{decimals}f}"
-
-
-def signed(x: float, decimals: int = 0) -> str:
-    """+1,000 / −1,000, with a true minus sign."""
-    return ("+" if x > 0 else "\u2212" if x < 0 else "±") + f"{abs(x):,.{decimals}f}"
 
 
 def _inline(text: str) -> str:
@@ -106,15 +82,6 @@ def caption(captions_dir: Path, name: str) -> tuple[str, str]:
         if path.is_file():
             return markdown(path.read_text(encoding="utf-8"))
     raise FileNotFoundError(f"no caption {name}.md or {name}.txt in {captions_dir}")
-
-
-def first_existing(candidates: Sequence[str | Path], probe: str, what: str) -> Path:
-    """The first folder holding `probe` (Snakemake's source cache gives a folder named by workflow.source_path
-    without its files, so the one beside these scripts is the last resort)."""
-    for folder in map(Path, candidates):
-        if (folder / probe).is_file():
-            return folder
-    raise FileNotFoundError(f"no {what} ({probe}) in {', '.join(map(str, candidates))}")
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -451,23 +418,6 @@ ACCURACY_ERRORS = (
 )
 
 
-NOT_MEASURED = '<span class="na">–</span>'
-
-
-def sci(x: Any, digits: int = 2) -> str:
-    """x as m×10^e with `digits` significant digits (errors and counts over many decades); 0 stays 0."""
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        return NOT_MEASURED
-    if not math.isfinite(x):
-        return NOT_MEASURED
-    if x == 0:
-        return "0"
-    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
-    return f"{mantissa}×10<sup>{int(exponent)}</sup>".replace("-", "\u2212")
-
-
 def _value_cell(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
@@ -619,13 +569,7 @@ def _most_accurate(rule: Any, labels: list[str]) -> str | None:
     label numeric values in words, or leave the most accurate word out)."""
     if isinstance(rule, str):
         return rule if rule in labels else None
-    return rule(labels, key=float) if all(_is_number(v) for v in labels) else None
-
-
-def _same_value(label: str, value: Any) -> bool:
-    if isinstance(value, str):
-        return label == value
-    return _is_number(label) and float(label) == float(value)
+    return rule(labels, key=float) if all(is_number(v) for v in labels) else None
 
 
 ACCRETION_HEADING = "Accretion outcome and steady state against each knob"
@@ -665,7 +609,7 @@ def accretion_outcome_section(analysis_paths: Sequence[str], config_json: str, l
         runs += int(ds.attrs.get("n_runs", 0))
         hours += float(ds.attrs.get("cpu_hours", 0.0))
         for k, row in enumerate(accretion_deviation(ds, reference, steady_a_km)):
-            flags = (("default", _same_value(row["value"], node)), ("most accurate", row["reference"]))
+            flags = (("default", same_label(row["value"], node)), ("most accurate", row["reference"]))
             marks = [mark for mark, on in flags if on]
             value = esc(row["value"]) + (f" <small>({', '.join(marks)})</small>" if marks else "")
             shift = row["begins_shift_km"]
@@ -729,14 +673,6 @@ def _percent_with_error(value: float, error: float) -> str:
     if value == 0.0 and error == 0.0:
         return "0"
     return f"{100.0 * value:+.1f} % ± {100.0 * error:.1f} %".replace("-", "−")
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def _count(x: Any) -> str:

@@ -13,7 +13,6 @@ Outside Snakemake (a table reads the experiments ringsim.survey.plan.TABLE_EXPER
 """
 
 import argparse
-import html
 import json
 import math
 import sys
@@ -26,11 +25,24 @@ _sm = globals().get("snakemake")
 sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__).resolve().parent))
 
 from _script import REPO, logged  # noqa: E402
+from _text import (  # noqa: E402
+    MINUS,
+    PAPER_SHORT,
+    esc,
+    finite,
+    first_existing,
+    fmt_km,
+    fmt_signed_km,
+    num,
+    pm,
+    read_csv,
+    same_label,
+    sig,
+)
 
+from ringsim._core import G  # noqa: E402
 from ringsim.survey.plan import SIZE_DISTRIBUTION_VALUE, TABLE_EXPERIMENTS  # noqa: E402
 
-G = 6.674e-11  # gravitational constant, m^3 kg^-1 s^-2
-PAPER = "Karjalainen &amp; Salo (2004)"
 PAPER_A_KM = 130_000  # km: the distance of the paper's Tables 3 and 4
 TITLES = {
     "table1": "Summary of accretion distances I: simulation parameter check",
@@ -51,62 +63,10 @@ PARAMETER_HTML = {
 # Our values compared with a paper row of another label: the paper has no 'identical' row in its size block,
 # its standard case (identical particles, ε_n(v_n), no friction, τ = 0.25) is the row every block repeats.
 PAPER_ROW = {("sizes", "identical"): ("restitution", "bridges")}
-MINUS = "\u2212"
 
 
 # --------------------------------------------------------------------------------------------------------------------
 # Small helpers
-
-
-def finite(x: Any) -> bool:
-    try:
-        return x is not None and math.isfinite(float(x))
-    except (TypeError, ValueError):
-        return False
-
-
-def num(x: Any) -> float:
-    """A float, NaN for anything missing."""
-    return float(x) if finite(x) else math.nan
-
-
-def fmt_km(x: Any) -> str:
-    return f"{float(x):,.0f}" if finite(x) else ""
-
-
-def fmt_signed_km(x: Any) -> str:
-    if not finite(x):
-        return ""
-    x = float(x)
-    return ("+" if x > 0 else MINUS if x < 0 else "±") + f"{abs(x):,.0f}"
-
-
-def sig(x: Any, digits: int = 3) -> str:
-    """`digits` significant digits without an exponent for ordinary magnitudes."""
-    if not finite(x):
-        return "–"
-    x = float(x)
-    if x == 0:
-        return "0"
-    decimals = max(0, digits - 1 - int(math.floor(math.log10(abs(x)))))
-    if decimals > 8:
-        return f"{x:.{digits - 1}e}"
-    return f"{x:.{decimals}f}"
-
-
-def pm(mean: Any, sem: Any) -> str:
-    """mean ± standard error, the mean rounded to the second significant digit of the error."""
-    if not finite(mean):
-        return "–"
-    if not finite(sem) or float(sem) == 0:
-        return sig(mean)
-    sem = float(sem)
-    decimals = min(8, max(0, 1 - int(math.floor(math.log10(abs(sem))))))
-    return f"{float(mean):.{decimals}f} ± {sem:.{decimals}f}"
-
-
-def esc(text: Any) -> str:
-    return html.escape(str(text), quote=True)
 
 
 def to_cm_s(values: Any, units: str, name: str) -> Any:
@@ -116,33 +76,6 @@ def to_cm_s(values: Any, units: str, name: str) -> Any:
     if units in ("cm s-1", "cm/s"):
         return values
     raise ValueError(f"{name}: expected a speed in m s-1, found units {units!r}")
-
-
-def same_label(ours: str, paper: str) -> bool:
-    """Labels match as printed, or as numbers ('0.10' is '0.1')."""
-    if str(ours) == str(paper):
-        return True
-    try:
-        return float(ours) == float(paper)
-    except ValueError:
-        return False
-
-
-def read_reference(reference_dir: str | Path, name: str) -> list[dict[str, str]]:
-    import csv
-
-    path = Path(reference_dir) / f"{name}.csv"
-    with path.open(encoding="utf-8", newline="") as f:
-        return list(csv.DictReader(f))
-
-
-def reference_folder(candidates: Sequence[str | Path]) -> Path:
-    """reports/reference/: the first candidate holding the paper's tables, else the one beside these scripts.
-    (Snakemake's source cache gives a folder named by workflow.source_path without the files in it.)"""
-    for folder in [*map(Path, candidates), REPO / "reports" / "reference"]:
-        if (folder / "table1.csv").is_file():
-            return folder
-    raise FileNotFoundError(f"no reports/reference/table1.csv in {', '.join(map(str, candidates))} nor in {REPO}")
 
 
 def paper_row(reference: Sequence[Mapping[str, str]], experiment: str, label: str) -> Mapping[str, str] | None:
@@ -291,7 +224,7 @@ def distance_html(
         f"in brackets the {conf:.0%} bootstrap interval over seeds ({int(bootstrap.get('samples', 0))} resamples; "
         "&gt; a = the bound lies beyond the outermost distance a of the grid). r<sub>p</sub> for identical "
         "particles (m<sub>1</sub>/m<sub>2</sub> = 1) at that distance.",
-        f"Paper: {PAPER}, Table {number} (20 seeds of 50 orbits every 1000 km, visual detection).",
+        f"Paper: {PAPER_SHORT}, Table {number} (20 seeds of 50 orbits every 1000 km, visual detection).",
     ]
     if missing:
         caption.append("Paper rows not in this survey: " + "; ".join(missing) + ".")
@@ -428,7 +361,7 @@ def steady_html(
         "escape speed of a particle pair (error of the ratio propagated from c<sub>local</sub> and "
         "v<sub>esc</sub>), Q Toomre's parameter (eq. 23, from c<sub>total</sub>), L/λ<sub>cr</sub> the box width "
         "over the critical wavelength, impacts per particle per orbit.",
-        f"Paper: {PAPER}, Table 3, at a = {PAPER_A_KM:,} km; our copy of the paper holds out every column but "
+        f"Paper: {PAPER_SHORT}, Table 3, at a = {PAPER_A_KM:,} km; our copy of the paper holds out every column but "
         "L/λ<sub>cr</sub>, so only that one is compared.",
     ]
     if any(a != PAPER_A_KM for a in used):
@@ -576,7 +509,7 @@ def sizes_html(rows: Sequence[Mapping[str, Any]], analysis: Any, dataset: Any, s
         "rms normal impact speed between the two bins; v<sub>esc</sub> = (2G(m<sub>1</sub>+m<sub>2</sub>)/"
         "(r<sub>1</sub>+r<sub>2</sub>))<sup>1/2</sup> of the bins' mean particles; impacts per orbit per particle "
         "of the first bin with particles of the second.",
-        f"Paper: {PAPER}, Table 4 (at {PAPER_A_KM:,} km, sizes 0.5–5 m): its values are held out of our copy of "
+        f"Paper: {PAPER_SHORT}, Table 4 (at {PAPER_A_KM:,} km, sizes 0.5–5 m): its values are held out of our copy of "
         "the paper as an independent check of the simulator, so nothing is compared here.",
         esc(rest),
     ]
@@ -639,13 +572,13 @@ def write_table(
         info.setdefault("label", first.attrs.get("survey", ""))
         info.setdefault("reduced", first.attrs.get("reduced", ""))
         steady_a = float(info.get("steady_state", {}).get("a_km", PAPER_A_KM))
-        reference_dir = reference_folder(reference_dirs)
+        reference_dir = first_existing([*reference_dirs, REPO / "reports" / "reference"], "table1.csv", "paper tables")
         logger.info(
             "%s from %s (%s), the paper's values from %s", table, ", ".join(analyses), info["label"], reference_dir
         )
         renderer: Callable[[], str]
         if table in ("table1", "table2"):
-            reference = read_reference(reference_dir, table)
+            reference = read_csv(reference_dir / f"{table}.csv")
             rows = distance_rows(analyses, reference)
             bootstrap = json.loads(first.attrs.get("bootstrap_json", "{}")) or info.get("bootstrap", {})
 
@@ -653,7 +586,7 @@ def write_table(
                 return distance_html(table, rows, analyses, reference, info, bootstrap)
 
         elif table == "table3":
-            reference = read_reference(reference_dir, "table3")
+            reference = read_csv(reference_dir / "table3.csv")
             rows = steady_rows(analyses, reference, steady_a)
 
             def renderer() -> str:
