@@ -12,10 +12,11 @@
 // Bounds that depend on other parameters (r_max above r_min, eq. 11 for r_grav, a box that holds the particles)
 // are checked in scene.cpp after these.
 
+#include <algorithm>
 #include <cstdint>
-#include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "units.hpp"
 
@@ -30,6 +31,18 @@ constexpr Allowed closed(double lo, double hi) { return {lo, hi, true, true, ""}
 constexpr Allowed open_closed(double lo, double hi) { return {lo, hi, false, true, ""}; }
 constexpr Allowed closed_open(double lo, double hi) { return {lo, hi, true, false, ""}; }
 constexpr Allowed choices(const char* values) { return {0, 0, true, true, values}; }
+
+// A choice's allowed values, in the table's order.
+inline std::vector<std::string> choice_list(const Allowed& allowed) {
+  std::vector<std::string> out;
+  const std::string all = allowed.choices;
+  for (std::size_t start = 0; start <= all.size();) {
+    const std::size_t end = std::min(all.find('|', start), all.size());
+    out.push_back(all.substr(start, end - start));
+    start = end + 1;
+  }
+  return out;
+}
 
 struct Live {
   const char* switch_name = "";  // dotted; empty: always live

@@ -30,13 +30,13 @@ Enum to_enum(const std::string& value, const std::pair<const char*, Enum> (&name
 
 constexpr double max_grid_bytes = 1 << 30;  // the contact search's cell grid (neighbours.cpp): refused above 1 GiB
 
-// The table's allowed values (parameters.hpp), checked on one parameter's value.
 // A refusal's note: the unit and the table's doc, which says what the parameter is and why its bounds are there.
 std::string note(const ParameterSpec& p) {
   const std::string unit = p.unit == std::string("1") ? "" : p.unit;
   return unit.empty() ? p.doc : unit + "; " + p.doc;
 }
 
+// The table's allowed values (parameters.hpp), checked on one parameter's value.
 void check_allowed(const ParameterSpec& p, double v) {
   require_range(p.name, v, p.allowed.lo, p.allowed.hi, p.allowed.lo_closed, p.allowed.hi_closed, note(p));
 }
@@ -51,15 +51,10 @@ void check_allowed(const ParameterSpec& p, const std::optional<double>& v) {
   if (v) check_allowed(p, *v);
 }
 void check_allowed(const ParameterSpec& p, const std::string& v) {
-  const std::string values = p.allowed.choices;
+  const auto values = choice_list(p.allowed);
+  if (std::find(values.begin(), values.end(), v) != values.end()) return;
   std::string allowed = "must be one of";
-  for (std::size_t start = 0, k = 0; start <= values.size(); ++k) {
-    const std::size_t end = std::min(values.find('|', start), values.size());
-    const std::string choice = values.substr(start, end - start);
-    if (v == choice) return;
-    allowed += std::string(k ? ", '" : " '") + choice + "'";
-    start = end + 1;
-  }
+  for (std::size_t k = 0; k < values.size(); ++k) allowed += std::string(k ? ", '" : " '") + values[k] + "'";
   refuse(p.name, "'" + v + "'", allowed);
 }
 

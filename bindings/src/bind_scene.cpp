@@ -2,7 +2,6 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <algorithm>
 #include <string>
 
 #include "bindings.hpp"
@@ -49,14 +48,7 @@ py::list parameter_table() {
         row["default"] = py::cast(value);
         row["unit"] = p.unit;
         if (p.kind == ParameterKind::choice) {
-          py::list values;
-          const std::string all = p.allowed.choices;
-          for (std::size_t start = 0; start <= all.size();) {
-            const std::size_t end = std::min(all.find('|', start), all.size());
-            values.append(all.substr(start, end - start));
-            start = end + 1;
-          }
-          row["choices"] = values;
+          row["choices"] = choice_list(p.allowed);
         } else {
           row["minimum"] = p.allowed.lo;
           row["maximum"] = p.allowed.hi;
