@@ -5,6 +5,7 @@ itself so that a new parameter is covered the day it is added."""
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -12,12 +13,14 @@ import pytest
 from ringsim import Scene, _core, parameters
 from ringsim.survey import plan as survey
 
+REPO = Path(__file__).resolve().parents[1]
+
 
 def test_generated_files_are_current():
     """scene_fields.py, docs/parameters.md and the stub's parameter records are what the table makes now: edit the
     table, then run `python -m ringsim.parameters --write`."""
-    assert parameters.stale() == []
-    assert parameters.main(["--check"]) == 0
+    assert parameters.stale(REPO) == []
+    assert parameters.main(["--check", "--repo", str(REPO)]) == 0
 
 
 def test_the_table_covers_every_field_of_the_core_records():
@@ -119,6 +122,6 @@ def test_an_old_boolean_switch_is_told_its_law():
 def test_the_survey_schema_takes_its_scene_keys_from_the_table():
     """A configuration's scene keys are the table's: an unknown one is refused when validated, before planning."""
     config = {"scene": {"friction.enabled": True}}
-    schema = parameters.REPOSITORY / "config" / "schema.yaml"
+    schema = REPO / "config" / "schema.yaml"
     with pytest.raises(survey.ConfigError, match=r"'friction.enabled' is not a scene parameter"):
         survey.validate_config(config, schema)

@@ -63,6 +63,11 @@ class _Stream:
         return False
 
 
+def _stream(logger: logging.Logger) -> TextIO:
+    """The log as the text stream ringsim's progress writes to (it uses write, flush and isatty alone)."""
+    return cast(TextIO, _Stream(logger))
+
+
 def main() -> None:
     sm = _sm
     if sm is not None:
@@ -78,8 +83,3 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
-
-
-def _stream(logger: logging.Logger) -> TextIO:
-    """The log as the text stream ringsim's progress writes to (it uses write, flush and isatty alone)."""
-    return cast(TextIO, _Stream(logger))
