@@ -31,4 +31,5 @@ if(RINGSIM_NATIVE)
   # PUBLIC: every unit that includes Eigen (the Python module too) must see the same vector width, since Eigen's
   # alignment of what it allocates follows it (mixed, the module's arrays crashed the core).
   target_compile_options(ringsim_core PUBLIC -march=native)
+  target_compile_definitions(ringsim_core PUBLIC RINGSIM_NATIVE_BUILD)
 endif()

@@ -7,6 +7,7 @@ import numpy.typing as npt
 
 __version__: str
 __git_commit__: str
+NATIVE_BUILD: bool
 G: float
 SATURN_GM: float
 
