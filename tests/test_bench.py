@@ -20,6 +20,7 @@ from ringsim import Scene, cli
 from ringsim.provenance import cpu_model
 from ringsim.studies import effect_costs as bench
 from ringsim.studies.accuracy import FreeFlight, restitution_errors
+from ringsim.survey import cost
 from ringsim.survey import plan as survey
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -129,7 +130,7 @@ def test_survey_core_hours_rescale_the_planner_model(study: tuple[dict[str, Any]
     reference = Scene.standard(a_km=results["a_km"], stepping="paper")
     assert est["runs"] == len(plan.runs)
     assert est["model_core_hours"] == pytest.approx(sum(r.estimate()["seconds"] for r in plan.runs.values()) / 3600)
-    assert est["model_s_per_orbit_reference"] == pytest.approx(survey.model_seconds(reference, 1.0))
+    assert est["model_s_per_orbit_reference"] == pytest.approx(cost.model_seconds(reference, 1.0))
     measured = est["measured_s_per_orbit"]
     assert measured["paper"] == results["default_s_per_orbit"]
     (fast,) = [r for r in rows_of(results, "stepping") if r["value"] == "fast"]
@@ -139,7 +140,7 @@ def test_survey_core_hours_rescale_the_planner_model(study: tuple[dict[str, Any]
         assert measured["fast"] == fast["s_per_orbit"]
     for mode, hours in est["core_hours"].items():
         assert hours == pytest.approx(
-            plan.model_seconds() * measured[mode] / survey.model_seconds(reference, 1.0) / 3600.0, rel=1e-12
+            plan.model_seconds() * measured[mode] / cost.model_seconds(reference, 1.0) / 3600.0, rel=1e-12
         )
 
 

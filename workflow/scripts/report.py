@@ -427,7 +427,8 @@ def measured_scale(config_json: str, run_files: Sequence[str]) -> dict[str, floa
     without run files or when the configuration does not plan)."""
     import netCDF4
 
-    from ringsim.survey.plan import model_seconds, plan
+    from ringsim.survey.cost import model_seconds
+    from ringsim.survey.plan import plan
 
     if not run_files:
         return None

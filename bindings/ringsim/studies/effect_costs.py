@@ -471,7 +471,7 @@ def survey_core_hours(plan: Any, s_per_orbit: Mapping[str, float], reference: Sc
     measured costs: hours(mode) = Σ_runs model_seconds(run) × s_per_orbit[mode] / model_seconds(reference, 1 orbit)
     / 3600. The model gives each run's cost relative to the reference scene (N, ω0/Ω, ΔT, orbits); the measurement
     fixes the absolute scale on this machine, per stepping mode."""
-    from ringsim.survey.plan import model_seconds
+    from ringsim.survey.cost import model_seconds
 
     model_total = plan.model_seconds()
     model_reference = model_seconds(reference, 1.0)

@@ -140,10 +140,10 @@ def row_plans(
     distances against those of the same value's fixed grid in survey `fixed` (config/paper.yaml), and, given
     `measured` (an onset table of the standard row, ringsim.diagnostics.onsets), core-hours: its mean core-seconds
     per run
-    scaled to the row by the planner's cost model (N, ω0/Ω, ΔT, orbits; ringsim.survey.plan.model_seconds). A row with
+    scaled to the row by the planner's cost model (N, ω0/Ω, ΔT, orbits; ringsim.survey.cost.model_seconds). A row with
     the scene of an earlier one (the standard case in each experiment) names it in "shares_runs_of": it costs
     nothing more."""
-    from ringsim.survey.plan import model_seconds
+    from ringsim.survey.cost import model_seconds
 
     standard = refined.point_run("standard", "all", 130_000, 1)
     per_run = None
