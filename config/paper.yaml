@@ -83,14 +83,16 @@ experiments:
         set: {sizes.law: power_law, sizes.r_min: 0.5, sizes.r_max: 5.0, sizes.q: 3.0, gravity.r_grav: 35.0}
     a_km: {start: 115000, stop: 150000, step: 1000}
   optical_depth:
-    description: dynamical optical depth (Sigma = 60-900 kg m^-2); tau <= 0.1 runs 1000 orbits; q_H scaled with tau
+    description: >-
+      dynamical optical depth (Sigma = 60-900 kg m^-2); tau <= 0.1 runs 1000 orbits; q_H scaled with tau; N as the
+      paper's Table 3 L/lambda_cr implies (a box of 79 m for tau <= 0.5, N = 2500 at 0.75; docs/table2.md)
     dim: tau
     values:
-      - {label: "0.05", set: {tau: 0.05}, q_H: 2.0, run: {orbits: 1000}}
-      - {label: "0.1", set: {tau: 0.1}, q_H: 3.5, run: {orbits: 1000}}
+      - {label: "0.05", set: {tau: 0.05, n_particles: 100}, q_H: 2.0, run: {orbits: 1000}}
+      - {label: "0.1", set: {tau: 0.1, n_particles: 200}, q_H: 3.5, run: {orbits: 1000}}
       - {label: "0.25", set: {tau: 0.25}, q_H: 5.0}
-      - {label: "0.5", set: {tau: 0.5, gravity.r_grav: 25.0}, q_H: 8.0}
-      - {label: "0.75", set: {tau: 0.75, gravity.r_grav: 21.0}, q_H: 13.0}
+      - {label: "0.5", set: {tau: 0.5, n_particles: 1000}, q_H: 8.0}
+      - {label: "0.75", set: {tau: 0.75, n_particles: 2500, gravity.r_grav: 40.0}, q_H: 13.0}
     a_km: {start: 125000, stop: 155000, step: 1000}
     timeseries: [H_q]
   density:

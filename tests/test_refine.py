@@ -165,7 +165,19 @@ def test_row_plans_of_config_table2() -> None:
     assert rows["sizes power_law"]["fixed_runs"] == 36 * SEEDS  # 115 000-150 000 km in config/paper.yaml
     shared = {name for name, r in rows.items() if r["shares_runs_of"] == "standard"}
     assert shared == {"restitution bridges", "friction 0", "optical_depth 0.25"}
-    assert rows["optical_depth 0.05"]["cost_scale"] > 10  # 1000 orbits in a wider, emptier box
+    # The dense and sparse rows run the paper's boxes (N = 100 at tau = 0.05 for 1000 orbits, N = 2500 at 0.75): their
+    # cost against the standard run's, from the cost model's terms per RK4 step (the same steps at every tau)
+    from ringsim import Scene
+    from ringsim.survey import cost
+
+    refresh = Scene.standard().derived["steps_per_gravity"]
+
+    def per_step(n: int) -> float:
+        pairs = n * (n - 1) / 2 * cost.SECONDS_PER_GRAVITY_PAIR / refresh
+        return cost.SECONDS_PER_STEP + n * cost.SECONDS_PER_PARTICLE_STEP + pairs
+
+    assert rows["optical_depth 0.05"]["cost_scale"] == pytest.approx(1000 / 50 * per_step(100) / per_step(500))
+    assert rows["optical_depth 0.75"]["cost_scale"] == pytest.approx(per_step(2500) / per_step(500))
 
 
 def test_fixed_grid_cost_estimate_from_measured_runs() -> None:
