@@ -202,6 +202,31 @@ def test_run_summary_matches_the_run_file(run_files: list[Path]) -> None:
     assert summary["mean_renyi"][1, 0] == pytest.approx(float(ds["renyi"].sel(renyi_grid=4, renyi_q=2.0)[post].mean()))
     # a q_H the run did not keep gives NaN, not another exponent's value
     assert math.isnan(analysis.run_summary(ds, 9.0)["mean_H_q_scaled"])
+    clumped = np.nan_to_num(ds["aggregate_mass_fraction"].values[post])
+    assert summary["mean_clump_mass_fraction"] == pytest.approx(float(clumped.mean()))
+
+
+def test_summary_command_tabulates_runs_by_what_tells_them_apart(run_files: list[Path], tmp_path: Path) -> None:
+    """`ringsim summary`: one CSV row per run file with run_summary's scalars, the distance, the seed and the scene
+    parameters that differ between the files (here ω0/Ω) and no others."""
+    import csv
+
+    from ringsim import cli
+
+    out = tmp_path / "summary.csv"
+    assert cli.main(["summary", *map(str, run_files), "-o", str(out)]) == 0
+    with out.open(encoding="utf-8", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert [r["file"] for r in rows] == [str(f) for f in run_files]
+    header = list(rows[0])
+    assert header[:4] == ["file", "a_km", "seed", "impacts.omega0_over_omega"]
+    assert header[4:] == list(analysis.RUN_SCALARS)
+    for row, (_, omega0, a_km, seed) in zip(rows, RUNS, strict=True):
+        assert (float(row["a_km"]), int(row["seed"]), float(row["impacts.omega0_over_omega"])) == (a_km, seed, omega0)
+    with xr.open_dataset(run_files[1]) as ds:
+        expected = analysis.run_summary(ds.load(), 5.0)
+    for name in ("c_total", "toomre_q", "impact_rate", "T_acc", "mean_clump_mass_fraction"):
+        assert same(float(rows[1][name]), float(f"{expected[name]:.6g}")), name
 
 
 def test_gather_dims_coords_units(gathered: xr.Dataset) -> None:

@@ -296,6 +296,35 @@ def onsets_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def summary_command(args: argparse.Namespace) -> int:
+    """Run files' per-run scalars as CSV (ringsim.diagnostics.analysis.run_summary), with the scene parameters
+    that tell them apart."""
+    import csv
+
+    from ringsim import parameters
+    from ringsim.diagnostics.analysis import RUN_SCALARS, run_summary
+    from ringsim.run.files import open_run
+
+    rows = []
+    for path in args.run_files:
+        ds = open_run(path)
+        scene = {name: ds.attrs.get("scene_" + name.replace(".", "_"), "") for name in parameters.names()}
+        summary = run_summary(ds, args.q_h)
+        rows.append((path, scene, {key: summary[key] for key in RUN_SCALARS}))
+    varied = [name for name in parameters.names() if len({str(r[1][name]) for r in rows}) > 1]
+    shown = ["a_km", "seed", *(name for name in varied if name not in ("a_km", "seed"))]
+    out = open(args.output, "w", newline="", encoding="utf-8") if args.output else sys.stdout
+    try:
+        writer = csv.writer(out)
+        writer.writerow(["file", *shown, *RUN_SCALARS])
+        for path, scene, scalars in rows:
+            writer.writerow([path, *(scene[name] for name in shown), *(f"{v:.6g}" for v in scalars.values())])
+    finally:
+        if out is not sys.stdout:
+            out.close()
+    return 0
+
+
 def animate_command(args: argparse.Namespace) -> int:
     """A run file's snapshots as a movie (ringsim.run.animate)."""
     from ringsim.run import animate
@@ -419,6 +448,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     on.add_argument("--samples", type=int, default=2000, help="bootstrap resamples (default 2000)")
     on.add_argument("--seed", type=int, default=1, help="of the bootstrap (default 1)")
     on.set_defaults(run=onsets_command)
+    su = sub.add_parser("summary", help="run files' accretion outcome and steady state, one CSV row each")
+    su.add_argument("run_files", nargs="+", help="netCDF files of `ringsim run`")
+    su.add_argument("-o", "--output", help="the CSV to write (default: standard output)")
+    su.add_argument("--q-h", type=float, default=5.0, help="Renyi exponent of the scaled H_q (default %(default)g)")
+    su.set_defaults(run=summary_command)
     an = sub.add_parser("animate", help="a run file's snapshots as a movie: GIF, or MP4 where ffmpeg is installed")
     an.add_argument("run_file", help="a netCDF file of `ringsim run`")
     an.add_argument("-o", "--output", required=True, help="the movie: NAME.gif or NAME.mp4")

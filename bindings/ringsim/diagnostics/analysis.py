@@ -45,6 +45,7 @@ RUN_SCALARS: dict[str, tuple[str, str]] = {
     "c_over_a": ("1", "largest clump's axis ratio c/a, mean over the last 10 orbits"),
     "c_over_a_std": ("1", "its standard deviation over the last 10 orbits"),
     "final_mass_fraction": ("1", "mass fraction in the largest clump at the end"),
+    "mean_clump_mass_fraction": ("1", "mean mass fraction in the largest clump after the discarded start (0: none)"),
     "r_p": ("1", "r_p parameter (eq. 4-6) for identical particles of the scene's mean mass"),
     "r_p_extreme": ("1", "r_p for the largest and smallest particle"),
     "v_esc": ("m s-1", "escape speed of a particle pair"),
@@ -152,6 +153,8 @@ def run_summary(ds: Any, q_h: float) -> dict[str, Any]:
         out[name] = _nanmean(ds[key].values[last])
         out[f"{name}_std"] = _nanstd(ds[key].values[last])
     out["final_mass_fraction"] = float(np.nan_to_num(ds["aggregate_mass_fraction"].values[-1]))
+    clumped = np.nan_to_num(np.asarray(ds["aggregate_mass_fraction"].values, dtype=np.float64)[post])
+    out["mean_clump_mass_fraction"] = float(clumped.mean()) if clumped.size else math.nan
     omega = float(ds["derived_Omega"].values)
     if "spin_z" in ds and "snapshot" in ds.sizes:
         snap_last = _post(np.asarray(ds["snapshot"].values, float), orbits - 10.0)
