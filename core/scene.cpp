@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <numeric>
 #include <optional>
 #include <stdexcept>
@@ -58,32 +59,24 @@ void check_allowed(const ParameterSpec& p, const std::string& v) {
   refuse(p.name, "'" + v + "'", allowed);
 }
 
-// The value of the choice named `name` (a switch of the table's live column).
-std::string choice_value(const SceneConfig& c, const std::string& name) {
-  std::string out;
-  visit_parameters(
-      [&](const ParameterSpec& p, const auto& v) {
-        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>)
-          if (p.name == name) out = v;
-      },
-      c);
-  return out;
-}
-
 // Every parameter within its allowed values where it is live, and at its default where its switch makes it inert.
 // The switches are checked first: whether a parameter is live depends on them.
 void validate_table(const SceneConfig& c) {
   const SceneConfig defaults;
+  std::map<std::string, std::string> choice_values;  // every choice by dotted name: the switches' values
   visit_parameters(
       [&](const ParameterSpec& p, const auto& v) {
-        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>) check_allowed(p, v);
+        if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>) {
+          check_allowed(p, v);
+          choice_values[p.name] = v;
+        }
       },
       c);
   visit_parameters(
       [&](const ParameterSpec& p, const auto& v, const auto& fallback) {
         const std::string switch_name = p.live.switch_name;
         if (switch_name.empty()) return check_allowed(p, v);
-        const std::string on = choice_value(c, switch_name);
+        const std::string& on = choice_values.at(switch_name);
         if (on == p.live.value) return check_allowed(p, v);
         if (!(v == fallback))
           refuse(p.name, show_value(v),

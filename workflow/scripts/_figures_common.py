@@ -4,7 +4,6 @@ accretion-distance marks and the curve helpers (NaN-tolerant)."""
 
 from __future__ import annotations
 
-import csv
 import math
 import re
 import textwrap
@@ -21,7 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import numpy.typing as npt  # noqa: E402
-from _text import same_label  # noqa: E402
+from _text import read_csv, same_label  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.layout_engine import ConstrainedLayoutEngine, TightLayoutEngine  # noqa: E402
@@ -149,8 +148,7 @@ class Reference:
         for name in ("table1.csv", "table2.csv"):
             path = find(name)
             if path is not None:
-                with path.open(encoding="utf-8", newline="") as f:
-                    ref.rows.extend(dict(row) for row in csv.DictReader(f))
+                ref.rows.extend(read_csv(path))
         path = find("text_values.yaml")
         if path is not None:
             import yaml

@@ -32,7 +32,18 @@ _sm = globals().get("snakemake")
 sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__).resolve().parent))
 
 from _script import REPO, logged, plan_from_config  # noqa: E402
-from _text import NOT_MEASURED, PAPER_SHORT, esc, first_existing, is_number, same_label, sci, sig, signed  # noqa: E402
+from _text import (  # noqa: E402
+    NOT_MEASURED,
+    PAPER_SHORT,
+    esc,
+    first_existing,
+    is_number,
+    read_csv,
+    same_label,
+    sci,
+    sig,
+    signed,
+)
 
 PAPER = "Karjalainen, R. and Salo, H. (2004), Gravitational accretion of particles in Saturn's rings"
 
@@ -158,10 +169,7 @@ def _num(row: Mapping[str, Any], key: str) -> float:
 
 def comparison_note(table: str, csv_path: Path) -> str:
     """A sentence on how ours compares with the paper, from the table's CSV."""
-    import csv
-
-    with csv_path.open(encoding="utf-8", newline="") as f:
-        rows = list(csv.DictReader(f))
+    rows = read_csv(csv_path)
     source = f"The paper's values: {PAPER_SHORT}, Table {table[-1]}, as transcribed in reports/reference/{table}.csv"
     if table in ("table1", "table2"):
         parts = []
@@ -292,15 +300,13 @@ def fidelity_section(
     """The committed per-run summaries of the Table 2 survey at the paper's fidelity (reports/table2/, ringsim
     .onsets): each row's accretion distances with bootstrap intervals beside the paper's and this survey's, the
     runs, core-hours and machine, and the fraction of seeds that accrete (onset_fraction.png)."""
-    import csv
 
     import xarray as xr
 
     from ringsim.diagnostics import onsets
 
     title, text = caption(captions_dir, "onset_fraction")
-    with open(reference_csv, encoding="utf-8", newline="") as f:
-        paper = {(r["experiment"], r["value"]): r for r in csv.DictReader(f)}
+    paper = {(r["experiment"], r["value"]): r for r in read_csv(reference_csv)}
     this_survey: dict[str, Any] = {}
     for path in analyses:
         with xr.open_dataset(path) as ds:

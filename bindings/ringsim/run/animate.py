@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from ringsim.run.files import open_run
+
 FORMATS = {".gif": "GIF (Pillow)", ".mp4": "MP4 (ffmpeg)"}
 NO_CLUMP = -1
 GREY = (0.72, 0.72, 0.72, 1.0)
@@ -65,16 +67,8 @@ def clump_identities(labels: np.ndarray) -> np.ndarray:
 
 def read(path: str | Path) -> Frames:
     """The snapshots of a run file; ValueError naming the file where it has none or does not open."""
-    import xarray as xr
-
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"run file {path} does not exist")
-    try:
-        ds = xr.open_dataset(path)
-    except (OSError, ValueError) as err:
-        raise ValueError(f"run file {path} does not open as netCDF ({err})") from err
-    with ds:
+    with open_run(path) as ds:
         missing = [v for v in ("x", "y", "radius", "clump_label", "H_q", "aggregate_mass_fraction") if v not in ds]
         if missing or "snapshot" not in ds.dims or ds.sizes["snapshot"] == 0:
             raise ValueError(
