@@ -28,11 +28,32 @@ namespace ringsim {
 // step's end (onset.hpp); probe: evaluate only.
 enum class Stage { commit, trial, pre_onset, deferred, probe };
 
-// One contact onset: the pair and its normal approach speed.
+// An impact is one approach of two particles. A pair whose contact ends with negative Hill energy (the Jacobi
+// integral of its relative motion, Ohtsuki's 1993 capture test, which the paper names as the sticking criterion)
+// has not parted: its next contact belongs to the same impact (a small particle chattering on a large one, a
+// gravitationally stuck pair), unless its surfaces were more than capture_gap of the smaller radius apart
+// meanwhile. That gap is below the neighbour list's skin (half the mean radius), so a pair the list lets go, or a
+// run resumed from a checkpoint (whose list is built afresh) forgets, has parted either way.
+inline constexpr double capture_gap = 0.5;
+
+// One contact onset: the pair, its normal approach speed and its whole relative speed (at the step boundary that
+// counts it), the widest gap between its surfaces since its previous contact ended (+inf: none since the pair was
+// listed, or wider than capture_gap of the smaller radius) and whether it begins an impact.
 struct ImpactEvent {
   std::uint32_t i, j;
-  double speed;  // m s^-1
+  double speed;           // m s^-1, normal
+  double relative_speed;  // m s^-1, |v_i - v_j| (shear flow included)
+  double gap;             // m
+  bool impact;
 };
+
+// The Hill energy per unit reduced mass (m² s^-2) of a pair at relative position r (x radial, z vertical) and
+// velocity v in the rotating frame: ½|v|² − (3/2)Ω²x² + ½Ω²z² − G(m_i + m_j)/|r| (Ω = 0: the inertial frame's
+// two-body energy).
+inline double hill_energy(const Vec3& r, const Vec3& v, double omega, double g_total_mass) {
+  const double o2 = omega * omega;
+  return 0.5 * v.squaredNorm() - 1.5 * o2 * r.x() * r.x() + 0.5 * o2 * r.z() * r.z() - g_total_mass / r.norm();
+}
 
 // A listed pair found overlapping: its place k in the list, its x image n (nearest_image), its nearest-image
 // separation dx, dy, dz (m) and d² (m²).
@@ -45,6 +66,7 @@ struct Overlap {
 struct ContactWork {
   std::int64_t pair_evaluations = 0;
   std::int64_t onsets = 0;
+  std::int64_t impacts = 0;  // the onsets that begin an impact (capture_gap)
   double max_overlap = 0.0;  // ξ/(r_i + r_j)
   std::uint32_t max_overlap_i = 0, max_overlap_j = 0;
   double max_onset_speed = 0.0;                     // m s^-1, normal approach speed
@@ -56,7 +78,12 @@ struct ContactWork {
   double step = 0.0;                                // s, dt
   std::int64_t deep_onsets = 0;
   std::vector<std::size_t>* new_pending = nullptr;  // receives pairs that become pending
-  std::vector<ImpactEvent>* impacts = nullptr;      // receives the onsets
+  std::vector<ImpactEvent>* log = nullptr;          // receives the onsets
+  // Whether a pair whose contact ends at a piece start parts bound (hill_energy < 0): the tide's Ω (0 in the
+  // inertial frame) and G (0 without self-gravity, where no pair is bound); `ended` is scratch for those pairs.
+  double tide_omega = 0.0;
+  double gravity_g = 0.0;
+  std::vector<std::uint32_t>* ended = nullptr;
   std::vector<Overlap>* overlaps = nullptr;  // scratch, kept by the caller (none: allocated per call)
   std::vector<double>* committed_d2 = nullptr;  // receives every listed pair's d² (m²) at a piece start
   // At a piece start, receives the pairs (places in the list, ascending) closer than reach + near_gap (m).
@@ -107,6 +134,8 @@ std::size_t overlaps_of(std::vector<ContactPair>& pairs, const ParticleState& st
       near = work.near->data();
     }
   }
+  if constexpr (Commit)
+    if (work.ended) work.ended->clear();
   std::size_t found = 0, close = 0;
   const std::size_t count = Subset ? work.only->size() : pairs.size();
   for (std::size_t q = 0; q < count; ++q) {
@@ -122,8 +151,10 @@ std::size_t overlaps_of(std::vector<ContactPair>& pairs, const ParticleState& st
     const bool touching = d2 < reach * reach;
     if constexpr (Commit) {
       if (d2_out) d2_out[k] = d2;
+      if (p.active && !touching && work.ended) work.ended->push_back(static_cast<std::uint32_t>(k));
       p.active = p.active && touching;
       p.pending = p.pending && touching;
+      p.widest_d2 = std::max(p.widest_d2, static_cast<float>(d2));
       if (near) {
         const double limit = reach + work.near_gap;
         near[close] = static_cast<std::uint32_t>(k);
@@ -183,6 +214,18 @@ ContactFriction contact_friction(const Friction& friction, const Vec3& c, const 
   return out;
 }
 
+// Whether the pair, whose contact ended at this piece start, parts bound (hill_energy < 0).
+inline bool parts_bound(const ContactPair& p, const ParticleState& st, const Vec3Array& pos, const Vec3Array& vel,
+                        const ShearingBox& box, double s, const ContactWork& work) {
+  if (!(work.gravity_g > 0.0)) return false;
+  double dx = pos(p.i, 0) - pos(p.j, 0), dy = pos(p.i, 1) - pos(p.j, 1);
+  const double n = ShearingBox::nearest_image(box.L, box.half, s, dx, dy);
+  const Vec3 r(dx, dy, pos(p.i, 2) - pos(p.j, 2));
+  const Vec3 v(vel(p.i, 0) - vel(p.j, 0), vel(p.i, 1) - vel(p.j, 1) + n * box.shear_velocity,
+               vel(p.i, 2) - vel(p.j, 2));
+  return hill_energy(r, v, work.tide_omega, work.gravity_g * (st.mass(p.i) + st.mass(p.j))) < 0.0;
+}
+
 template <class Restitution, class Friction>
 void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st, const Vec3Array& pos,
                         const Vec3Array& vel, const Vec3Array& spin, const ShearingBox& box, double s,
@@ -191,6 +234,8 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
   std::vector<Overlap> own;
   std::vector<Overlap>& overlaps = work.overlaps ? *work.overlaps : own;
   const std::size_t found = find_overlaps(pairs, st, pos, box, s, stage, overlaps, work);
+  if (stage == Stage::commit && work.ended)
+    for (const std::uint32_t k : *work.ended) pairs[k].bound = parts_bound(pairs[k], st, pos, vel, box, s, work);
   for (std::size_t n = 0; n < found; ++n) {
     const Overlap& o = overlaps[n];
     const std::size_t k = o.k;
@@ -214,8 +259,14 @@ void add_contact_forces(std::vector<ContactPair>& pairs, const ParticleState& st
         ++work.onsets;
         work.max_onset_speed = std::max(work.max_onset_speed, approach);
         if (xi > 2.0 * std::max(approach, std::abs(vn)) * work.step + 1e-6 * reach) ++work.deep_onsets;
-        if (work.impacts) work.impacts->push_back({i, j, approach});
+        const double widest_gap = std::sqrt(static_cast<double>(p.widest_d2)) - reach;
+        const bool near = widest_gap <= capture_gap * std::min(st.radius(i), st.radius(j));
+        const double gap = near ? widest_gap : std::numeric_limits<double>::infinity();
+        const bool impact = !(p.bound && near);
+        work.impacts += impact;
+        if (work.log) work.log->push_back({i, j, approach, std::sqrt(v.squaredNorm()), gap, impact});
         p.onset_speed = 0.0f;
+        p.widest_d2 = 0.0f;
       }
       p.pending = false;
       gamma = p.gamma;

@@ -7,7 +7,8 @@ namespace ringsim {
 
 struct Counters {
   std::int64_t steps = 0;
-  std::int64_t impacts = 0;                    // contact onsets
+  std::int64_t impacts = 0;                    // onsets of pairs that had parted (contacts.hpp: one per approach)
+  std::int64_t contacts = 0;                   // contact onsets, re-contacts within an impact included
   std::int64_t contact_pair_evaluations = 0;   // neighbour-list pairs examined, all RK4 stages
   std::int64_t gravity_pair_evaluations = 0;   // pairs examined by the gravity sum
   std::int64_t gravity_refreshes = 0;

@@ -351,6 +351,7 @@ class Engine final : public Simulation {
   std::vector<PairPath> onset_paths_;     // rk4_onset: each newly met pair's path and bodies over the step
   std::vector<PairBodies> onset_bodies_;
   std::vector<double> committed_d2_;      // m², each target pair's d² at the last piece start
+  std::vector<std::uint32_t> ended_contacts_;  // scratch: the target pairs whose contact ended at a piece start
   std::vector<std::uint32_t> near_pairs_;  // the target pairs within reach + near_gap_ at the last piece start
   double near_time_ = 0.0, near_gap_ = 0.0;  // s, m
   StepTarget target_ = whole_target();

@@ -4,6 +4,7 @@
 // Member definitions of Engine (engine.hpp, which includes this file after the class).
 
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -19,7 +20,7 @@ Checkpoint Engine<Frame, Gravity, Restitution, Friction>::checkpoint() const {
   c.vel = st_.vel;
   c.spin = st_.spin;
   for (const auto& p : neighbours_.pairs)
-    if (p.active || p.pending) c.contacts.push_back(p);
+    if (p.active || p.pending || std::isfinite(p.widest_d2)) c.contacts.push_back(p);
   if constexpr (Gravity::enabled) {
     c.gravity_valid = !gravity_stale_;
     c.gravity_t0 = gravity_.t0;

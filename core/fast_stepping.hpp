@@ -106,7 +106,7 @@ void Engine<Frame, Gravity, Restitution, Friction>::base_motion(double t0) {
 template <class Frame, class Gravity, class Restitution, class Friction>
 void Engine<Frame, Gravity, Restitution, Friction>::classify_busy(double t0, double horizon) {
   const auto n = static_cast<std::size_t>(st_.size());
-  const auto& pairs = neighbours_.pairs;
+  auto& pairs = neighbours_.pairs;
   const double sh = box_.offset(t0), omega0 = setup_.omega0, shear = frame_.shear_rate();
   const GapTest test{horizon, Frame::rotating ? setup_.omega : 0.0};
   touch_.assign(pairs.size(), 0);
@@ -130,8 +130,9 @@ void Engine<Frame, Gravity, Restitution, Friction>::classify_busy(double t0, dou
   };
   // Most pairs are passed over from their separation alone (far_bound); the others get the exact test.
   for (std::size_t k = 0; k < pairs.size(); ++k) {
-    const auto& p = pairs[k];
+    auto& p = pairs[k];
     separation_sq_[k] = separation_sq(st_, p, sh);
+    p.widest_d2 = std::max(p.widest_d2, static_cast<float>(separation_sq_[k]));  // the pair's free parts
     if (!p.active && far.holds(separation_sq_[k], st_.radius(p.i) + st_.radius(p.j), 0.0)) {
       gap_[k] = std::numeric_limits<double>::quiet_NaN();  // not evaluated: far
       continue;
@@ -292,10 +293,12 @@ void Engine<Frame, Gravity, Restitution, Friction>::select_group_pairs(double t)
   g.pairs.clear();
   g.pair_of.clear();
   for (std::size_t k = 0; k < g.candidates.size(); ++k) {
-    const auto& p = g.candidates[k];
+    auto& p = g.candidates[k];
     if (g.stale[p.i] || g.stale[p.j]) {
       const double reach = g.st.radius(p.i) + g.st.radius(p.j) + inner_skin_;
-      g.in_pairs[k] = p.active || p.pending || separation_sq(g.st, p, sh) < reach * reach;
+      const double d2 = separation_sq(g.st, p, sh);
+      p.widest_d2 = std::max(p.widest_d2, static_cast<float>(d2));  // a pair leaving the group's steps
+      g.in_pairs[k] = p.active || p.pending || d2 < reach * reach;
     }
     if (g.in_pairs[k]) {
       g.pairs.push_back(p);

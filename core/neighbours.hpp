@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "box.hpp"
@@ -23,7 +24,11 @@ struct ContactPair {
   bool active = false;   // overlapping at the last step boundary
   bool pending = false;  // overlap first met inside the current RK4 step; γ already fixed
   bool deferred = false;  // rk4_onset: met inside the current step, no force until caught up at its end
+  bool bound = false;     // its last contact ended with negative Hill energy (contacts.hpp: one impact)
   float onset_speed = 0;  // m s^-1, approach speed at a touch caught up inside the last step (rk4_onset), else 0
+  // m², the largest squared centre distance seen since the pair's last contact began (+inf: none since it was
+  // listed); sampled at step boundaries (fast mode: also at its steps' starts). For counting impacts only.
+  float widest_d2 = std::numeric_limits<float>::infinity();
 };
 
 // The list's order: by i, then j.

@@ -28,15 +28,19 @@ void Engine<Frame, Gravity, Restitution, Friction>::evaluate(const Vec3Array& p,
   }
   ContactWork work;
   work.new_pending = &new_pending_;
-  work.impacts = &impact_log_;
+  work.log = &impact_log_;
   work.step = setup_.dt;
   work.overlaps = &overlaps_;
   work.committed_d2 = &committed_d2_;
+  work.ended = &ended_contacts_;
+  work.tide_omega = Frame::rotating ? setup_.omega : 0.0;
+  work.gravity_g = Gravity::enabled ? units::G : 0.0;
   near_subset(p, t, stage, work);
   add_contact_forces(*target_.pairs, *target_.st, p, v, w, box_, box_.offset(t), frame_.frame_spin(), omega0_sq_,
                      restitution_, friction_, stage, acc, dw_, work);
   counters_.contact_pair_evaluations += work.pair_evaluations;
-  counters_.impacts += work.onsets;
+  counters_.contacts += work.onsets;
+  counters_.impacts += work.impacts;
   counters_.deep_onsets += work.deep_onsets;
   if (work.max_overlap > counters_.max_overlap) {
     counters_.max_overlap = work.max_overlap;

@@ -18,7 +18,7 @@ namespace ringsim {
 struct Checkpoint {
   std::int64_t step = 0;
   Vec3Array pos, vel, spin;
-  std::vector<ContactPair> contacts;  // pairs with history: active or pending
+  std::vector<ContactPair> contacts;  // pairs with history: active, pending or touched since listed
   bool gravity_valid = false;         // false: refresh at the next step
   double gravity_t0 = 0.0;            // s
   Vec3Array gravity_acc, gravity_jerk;

@@ -229,6 +229,58 @@ def test_summary_command_tabulates_runs_by_what_tells_them_apart(run_files: list
         assert same(float(rows[1][name]), float(f"{expected[name]:.6g}")), name
 
 
+def test_size_distribution_run_counts_impacts_and_contacts_by_size(
+    tmp_path: Path, run_files: list[Path], capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A power-law run's by-size tables: symmetric; impacts are at most the contact onsets in every pair of bins
+    (and fewer in all: the layer's re-contacts of bound pairs); the impacts after the discarded start add up to
+    what the impacts_per_particle series counts over the same span, since the discard falls on a sample. `ringsim
+    summary --by-size` writes one row per bin and per pair of bins with run_summary's values."""
+    import csv
+
+    from ringsim import cli
+
+    scene = Scene.standard().with_values(
+        {
+            **SMOKE_SCENE,
+            "n_particles": 120,
+            "a_km": 130000.0,
+            "sizes.law": "power_law",
+            "sizes.r_min": 0.5,
+            "sizes.r_max": 2.0,
+            "gravity.r_grav": 16.0,
+            "seed": 3,
+        }
+    )
+    path = run(scene, tmp_path / "sizes.nc", SETTINGS)
+    with xr.open_dataset(path) as ds:
+        ds = ds.load()
+    impacts, contacts = ds["impact_count_by_size"].values, ds["contact_count_by_size"].values
+    assert impacts.shape == (3, 3) and np.array_equal(impacts, impacts.T) and np.array_equal(contacts, contacts.T)
+    assert np.all(impacts <= contacts) and np.triu(impacts).sum() < np.triu(contacts).sum()
+    series = ds["impacts_per_particle"].values * 120 / 2.0  # pair impacts since the start
+    at_discard = int(np.flatnonzero(np.isclose(ds["time"].values, 0.1))[0])
+    assert np.triu(impacts).sum() == pytest.approx(series[-1] - series[at_discard], abs=1e-9)
+    for name in ("impact_speed_by_size", "impact_relative_speed_by_size"):
+        assert ds[name].attrs["units"] == "m s-1"
+    speeds = ds["impact_relative_speed_by_size"].values
+    assert np.all((speeds >= ds["impact_speed_by_size"].values)[impacts > 0])  # |v| >= its normal part
+    out = tmp_path / "by_size.csv"
+    assert cli.main(["summary", "--by-size", str(path), "-o", str(out)]) == 0
+    with out.open(encoding="utf-8", newline="") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == 3 + 9
+    summary = analysis.run_summary(ds, 5.0)
+    pair = next(r for r in rows if r["bin"] == "0" and r["other_bin"] == "2")
+    assert float(pair["impacts_per_orbit_by_size"]) == pytest.approx(summary["impacts_per_orbit_by_size"][0, 2], 1e-5)
+    assert float(pair["contacts_per_orbit_by_size"]) == pytest.approx(summary["contacts_per_orbit_by_size"][0, 2], 1e-5)
+    small = next(r for r in rows if r["bin"] == "0" and r["other_bin"] == "")
+    assert float(small["n_by_size"]) == summary["n_by_size"][0]
+    assert cli.main(["summary", "--by-size", str(path), str(run_files[0]), "-o", str(tmp_path / "no.csv")]) != 0
+    assert f"{run_files[0]} is not a run of a size distribution" in capsys.readouterr().err
+    assert not (tmp_path / "no.csv").exists()
+
+
 def test_gather_dims_coords_units(gathered: xr.Dataset) -> None:
     ds = gathered
     assert dict(ds.sizes)["value"] == 2 and dict(ds.sizes)["a_km"] == 2 and dict(ds.sizes)["seed"] == 2
@@ -372,7 +424,9 @@ def test_impacts_per_orbit_by_size_count_each_particle_of_a_pair() -> None:
             "mass": ("particle", 900 * 4 / 3 * np.pi * radii**3),
             "c_total_by_size": (("time", "size_bin"), np.ones((3, 2))),
             "impact_count_by_size": (("size_bin", "size_bin_other"), count),
+            "contact_count_by_size": (("size_bin", "size_bin_other"), 3 * count),
             "impact_speed_by_size": (("size_bin", "size_bin_other"), np.full((2, 2), 1e-3)),
+            "impact_relative_speed_by_size": (("size_bin", "size_bin_other"), np.full((2, 2), 2e-3)),
             "derived_L": 50.0,
             "derived_Omega": 1.5e-4,
             "derived_period": 2 * np.pi / 1.5e-4,
@@ -385,5 +439,6 @@ def test_impacts_per_orbit_by_size_count_each_particle_of_a_pair() -> None:
     out = analysis._by_size(ds, post, discard=2.0, orbits=4.0)
     expected = np.array([[2 * 3 / 6, 4 / 6], [4 / 6, 2 * 1 / 6]]) / 2.0
     np.testing.assert_allclose(out["impacts_per_orbit_by_size"], expected, rtol=1e-12)
+    np.testing.assert_allclose(out["contacts_per_orbit_by_size"], 3 * expected, rtol=1e-12)
     per_particle = (out["impacts_per_orbit_by_size"].sum(axis=1) * out["n_by_size"]).sum() / n
     assert per_particle == pytest.approx(2 * 8 / 12 / 2.0, rel=1e-12)

@@ -1,5 +1,5 @@
-"""The C++ unit tests of the core (tests/cpp: box images, restitution, a head-on impact, the gravity kernel
-against a scalar reference), built with the core alone and run by ctest. Needs cmake and Debian's doctest-dev
+"""The C++ unit tests of the core (tests/cpp: box images, restitution, a head-on impact, the Hill energy, the gravity
+kernel against a scalar reference), built with the core alone and run by ctest. Needs cmake and Debian's doctest-dev
 (.ci/run installs it); skipped without them. By hand: see tests/cpp/CMakeLists.txt."""
 
 from __future__ import annotations
@@ -27,4 +27,4 @@ def test_core_unit_tests_pass_under_ctest(tmp_path: Path) -> None:
         if cmd is configure and proc.returncode != 0 and "doctest" in proc.stderr:
             pytest.skip("doctest is not installed (apt-get install doctest-dev; .ci/run installs it)")
         assert proc.returncode == 0, f"{' '.join(cmd)}:\n{proc.stdout[-4000:]}\n{proc.stderr[-4000:]}"
-    assert "Status: SUCCESS!" in proc.stdout and "test cases:  7 |  7 passed" in proc.stdout, proc.stdout[-3000:]
+    assert "Status: SUCCESS!" in proc.stdout and "test cases:  8 |  8 passed" in proc.stdout, proc.stdout[-3000:]

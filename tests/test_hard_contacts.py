@@ -17,6 +17,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 import yaml
 from scipy.integrate import solve_ivp
@@ -188,7 +189,8 @@ def elastic_energy_error(
         sim.advance(steps // samples)
         errors.append(total_energy() - e0)
         x_max = max(x_max, float(np.abs(sim.positions[:, 0]).max()))
-    i, j, v_n = sim.drain_impacts()
+    onsets = sim.drain_impacts()
+    i, j, v_n = onsets.i, onsets.j, onsets.speed
     e_impacts = float((0.5 * m[i] * m[j] / (m[i] + m[j]) * v_n**2).sum())
     return float(np.abs(errors).max()) / e_impacts, len(v_n), side / 2.0 - x_max
 
@@ -408,6 +410,50 @@ def mass_ratio_pair_scene(**values: object) -> Scene:
     return scene
 
 
+def flight_gap(speed: float | npt.NDArray[np.float64], total_mass: float) -> npt.NDArray[np.float64]:
+    """The widest gap (m) between a 0.5 m and a 5 m sphere whose free flight in their mutual gravity starts or ends
+    at contact with normal relative speed `speed` (m/s): energy conservation of the radial two-body orbit."""
+    gm, reach = ringsim.G * total_mass, SMALL + LARGE
+    return np.asarray(1.0 / (1.0 / reach - 0.5 * np.asarray(speed) ** 2 / gm) - reach)
+
+
+@pytest.mark.parametrize("stepping", ("paper", "fast"))
+@pytest.mark.parametrize("drop", (0.3, 3.0))
+def test_small_chattering_on_large_is_one_impact(drop: float, stepping: str) -> None:
+    """A 0.5 m sphere dropped from rest onto a 5 m one (mutual gravity, Bridges eps_n, free space) bounces ever
+    lower and, below v_c = 0.0077 cm/s where eps_n = 1, keeps bouncing at ~3 mm: hundreds of contact onsets in two
+    orbits. Each rebound leaves the pair bound (negative Hill energy; escape speed 3.4 mm/s against rebounds below
+    1 mm/s), so the onsets make one impact, plus one for each bounce higher than half the small radius (0.25 m):
+    none from a 0.3 m drop (first bounce 0.09 m), one from a 3 m drop (0.44 m, then 0.12 m). The logged widest gaps
+    are the bounce heights that energy conservation gives from the next onset's speed (flight_gap) within 1e-3 in
+    paper mode (sampled every step; measured 2e-4), 3e-2 in fast mode (where the pair is free, at its fast steps'
+    starts; measured 2e-2); a resumed run logs the same onsets."""
+    scene = mass_ratio_pair_scene(stepping=stepping)
+    radii = np.array([SMALL, LARGE])
+    direction = np.array([2.0, 1.0, 2.0]) / 3.0
+    pos, vel, m = pair_state(radii, (SMALL + LARGE + drop) * direction, np.zeros(3))
+    sim = Simulation(scene, positions=pos, velocities=vel, radii=radii)
+    per_orbit = scene.derived["steps_per_orbit"]
+    sim.advance(per_orbit)
+    resumed = Simulation(scene, positions=pos, velocities=vel, radii=radii)
+    resumed.restore(sim.checkpoint())
+    for s in (sim, resumed):
+        s.advance(per_orbit)
+    log, again = sim.drain_impacts(), resumed.drain_impacts()
+    for a, b in zip(log, again, strict=True):
+        assert np.array_equal(a, b)
+    c = sim.counters
+    assert c["contacts"] > 100 and c["contacts"] == len(log.i)  # measured 430 onsets from the 0.3 m drop
+    np.testing.assert_allclose(log.speed[0], math.sqrt(2 * ringsim.G * m.sum() * (1 / 5.5 - 1 / (5.5 + drop))), 1e-3)
+    heights = flight_gap(log.speed[1:], float(m.sum()))  # the flight before each later onset
+    high = heights > ringsim._core.IMPACT_CAPTURE_GAP * SMALL
+    assert int(high.sum()) == (0 if drop < 1.0 else 1) and not high[int(high.sum()) :].any()  # only the first
+    assert c["impacts"] == 1 + int(high.sum()) and np.array_equal(log.impact[1:], high) and log.impact[0]
+    assert np.isinf(log.gap[0]) and np.all(np.isinf(log.gap[1:][high]))  # the drop; gaps beyond the limit
+    rtol = 1e-3 if stepping == "paper" else 3e-2  # fast mode: a free pair's gap seen where its steps begin
+    np.testing.assert_allclose(log.gap[1:][~high][:50], heights[~high][:50], rtol=rtol)
+
+
 def test_small_rests_on_large_conserving_momentum() -> None:
     """A 0.5 m sphere placed touching a 5 m one (mass ratio 1000) at rest in free space with their mutual
     gravity, eps_n = 0.5, sinks to the equilibrium overlap omega0^2 xi = A d (A = G (m1 + m2)/R^3) and
@@ -507,7 +553,7 @@ def test_small_falls_onto_large(case: str, height: float | None) -> None:
         overlaps.append(reach - float(np.linalg.norm(p[0] - p[1])))
 
     run_through_impact(sim, watch, max_steps=5000)
-    i, j, speeds = sim.drain_impacts()
+    speeds = sim.drain_impacts().speed
     assert len(speeds) == 1
     v_on = float(speeds[0])
     # The onset speed is the energy-conserving arrival speed, up to the linear force expansion (21) over
@@ -548,7 +594,8 @@ def test_mass_ratio_preset_short_run() -> None:
     onsets: dict[tuple[int, int], float] = {}
     for _ in range(10):
         sim.advance(chunk)
-        for a, b, v in zip(*sim.drain_impacts(), strict=True):
+        log = sim.drain_impacts()
+        for a, b, v in zip(log.i, log.j, log.speed, strict=True):
             key = (min(int(a), int(b)), max(int(a), int(b)))
             onsets[key] = max(onsets.get(key, 0.0), float(v))
     assert np.all(np.isfinite(sim.positions)) and np.all(np.isfinite(sim.velocities))

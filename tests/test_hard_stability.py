@@ -204,7 +204,8 @@ def simulate_dense(scene: Scene, orbits: float) -> DenseRun:
                     before = 0.5 * (vy - sign * shear_v) ** 2 - 1.5 * om**2 * (xx + sign * L) ** 2
                     heat["crossings"] += float(np.sum(mm * (0.5 * vy**2 - 1.5 * om**2 * xx**2 - before)))
             x_old = x.copy()
-            i, j, v_n = sim.drain_impacts()
+            onsets = sim.drain_impacts()
+            i, j, v_n = onsets.i, onsets.j, onsets.speed
             mu = m[i] * m[j] / (m[i] + m[j])
             heat["onsets"] += float(np.sum(0.5 * mu * v_n**2 * (1.0 - bridges_eps(v_n, law) ** 2)))
             _, power, ci, cj, ck = contact_terms()
@@ -332,9 +333,9 @@ def test_dense_packing_handles_many_simultaneous_contacts(dense: DenseRun) -> No
     end."""
     check_contacts(dense)
     c = dense.counters[-1]
-    assert c["impacts"] >= 100 * dense.n  # measured 535 onsets per particle in 5 orbits
+    assert c["contacts"] >= 100 * dense.n  # measured 535 onsets per particle in 5 orbits
     # caught up from the touch (core/onset.hpp) unless the stages did not meet the overlap
-    assert c["onset_catch_ups"] >= 0.9 * c["impacts"] and c["onset_splits"] == 0
+    assert c["onset_catch_ups"] >= 0.9 * c["contacts"] and c["onset_splits"] == 0
     assert c["steps"] == round(DENSE_ORBITS * DENSE.derived["steps_per_orbit"])
 
 

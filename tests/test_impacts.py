@@ -192,7 +192,7 @@ def test_catch_up_fixes_bridges_damping_at_the_touch(speed: float) -> None:
         assert hits["rk4_onset"].eps == pytest.approx(hits["rk4_split"].eps, rel=0.0, abs=1e-8)
     else:
         assert hits["rk4_onset"].eps == pytest.approx(1.0, rel=0.0, abs=1e-4)
-    _, _, logged = hits["rk4_onset"].sim.drain_impacts()
+    logged = hits["rk4_onset"].sim.drain_impacts().speed
     assert logged.shape == (1,)
     assert logged[0] == pytest.approx(speed, rel=1e-6)
 
@@ -207,7 +207,7 @@ def test_a_caught_up_onset_survives_a_checkpoint() -> None:
 
     def at_catch_up(sim: Simulation) -> None:
         c = sim.counters
-        if not taken and c["onset_catch_ups"] == 1 and c["impacts"] == 0:
+        if not taken and c["onset_catch_ups"] == 1 and c["contacts"] == 0:
             taken.append((sim.step, sim.checkpoint()))
 
     whole = impact(scene, speed=5e-3, lead_steps=3.3, on_step=at_catch_up)
@@ -217,9 +217,10 @@ def test_a_caught_up_onset_survives_a_checkpoint() -> None:
     resumed.advance(whole.sim.step - step)
     assert np.array_equal(resumed.positions, whole.sim.positions)
     assert np.array_equal(resumed.velocities, whole.sim.velocities)
-    _, _, speed_whole = whole.sim.drain_impacts()
-    _, _, speed_resumed = resumed.drain_impacts()
-    assert np.array_equal(speed_resumed, speed_whole) and speed_whole[0] == pytest.approx(5e-3, rel=1e-6)
+    logged_whole, logged_resumed = whole.sim.drain_impacts(), resumed.drain_impacts()
+    for a, b in zip(logged_whole, logged_resumed, strict=True):
+        assert np.array_equal(a, b)
+    assert logged_whole.speed[0] == pytest.approx(5e-3, rel=1e-6)
 
 
 def test_bridges_law_spans_the_range() -> None:

@@ -10,6 +10,7 @@ __git_commit__: str
 NATIVE_BUILD: bool
 G: float
 SATURN_GM: float
+IMPACT_CAPTURE_GAP: float
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -112,7 +113,11 @@ class Simulation:
     def energy(self) -> float: ...
     def checkpoint(self) -> dict[str, Any]: ...
     def restore(self, checkpoint: dict[str, Any]) -> None: ...
-    def drain_impacts(self) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32], FloatArray]: ...
+    def drain_impacts(
+        self,
+    ) -> tuple[
+        npt.NDArray[np.uint32], npt.NDArray[np.uint32], FloatArray, FloatArray, FloatArray, npt.NDArray[np.bool_]
+    ]: ...
     def set_state(self, positions: FloatArray, velocities: FloatArray, spins: FloatArray | None = None) -> None: ...
     def probe_acceleration(
         self, frame: bool = True, gravity: bool = True, contacts: bool = True

@@ -77,8 +77,9 @@ def simulate(args: argparse.Namespace) -> int:
     c = sim.counters
     per_orbit = c["wall_seconds"] / args.orbits if args.orbits > 0 else float("nan")
     print(f"  wall time          {c['wall_seconds']:.3f} s ({per_orbit:.3f} s per orbit, CPU: {cpu_model()})")
-    per_particle = c["impacts"] / scene.n_particles / max(args.orbits, 1e-300)
-    print(f"  impacts            {c['impacts']} ({per_particle:.2f} per particle per orbit)")
+    per_particle = 2.0 / scene.n_particles / max(args.orbits, 1e-300)  # both particles of a pair count (Table 3)
+    print(f"  impacts            {c['impacts']} ({c['impacts'] * per_particle:.2f} per particle per orbit)")
+    print(f"  contact onsets     {c['contacts']} ({c['contacts'] * per_particle:.2f} per particle per orbit)")
     print(f"  max overlap        {c['max_overlap']:.4f} of r_i + r_j")
     print(f"  steps              {c['steps']} (onset splits {c['onset_splits']})")
     pairs = f"contacts {c['contact_pair_evaluations']}, gravity {c['gravity_pair_evaluations']}"
@@ -298,27 +299,47 @@ def onsets_command(args: argparse.Namespace) -> int:
 
 def summary_command(args: argparse.Namespace) -> int:
     """Run files' per-run scalars as CSV (ringsim.diagnostics.analysis.run_summary), with the scene parameters
-    that tell them apart."""
+    that tell them apart; with --by-size, one row per size bin and per pair of bins of a size distribution (Table 4's
+    layout) instead."""
     import csv
 
     from ringsim import parameters
-    from ringsim.diagnostics.analysis import RUN_SCALARS, run_summary
+    from ringsim.diagnostics.analysis import PAIR_SCALARS, RUN_SCALARS, SIZE_SCALARS, run_summary
     from ringsim.run.files import open_run
 
-    rows = []
+    runs = []
     for path in args.run_files:
         ds = open_run(path)
         scene = {name: ds.attrs.get("scene_" + name.replace(".", "_"), "") for name in parameters.names()}
         summary = run_summary(ds, args.q_h)
-        rows.append((path, scene, {key: summary[key] for key in RUN_SCALARS}))
-    varied = [name for name in parameters.names() if len({str(r[1][name]) for r in rows}) > 1]
+        if args.by_size and "n_by_size" not in summary:
+            raise ValueError(f"--by-size: {path} is not a run of a size distribution (sizes.law = power_law)")
+        runs.append((path, scene, summary))
+    varied = [name for name in parameters.names() if len({str(r[1][name]) for r in runs}) > 1]
     shown = ["a_km", "seed", *(name for name in varied if name not in ("a_km", "seed"))]
+    if args.by_size:
+        columns = ["bin", "other_bin", *SIZE_SCALARS, *PAIR_SCALARS]
+        rows = []
+        for path, scene, summary in runs:
+            k = len(summary["n_by_size"])
+            for a in range(k):
+                values = [summary[name][a] for name in SIZE_SCALARS] + [""] * len(PAIR_SCALARS)
+                rows.append([path, *(scene[name] for name in shown), a, "", *values])
+                for b in range(k):
+                    values = [""] * len(SIZE_SCALARS) + [summary[name][a, b] for name in PAIR_SCALARS]
+                    rows.append([path, *(scene[name] for name in shown), a, b, *values])
+    else:
+        columns = list(RUN_SCALARS)
+        rows = [
+            [path, *(scene[name] for name in shown), *(summary[key] for key in RUN_SCALARS)]
+            for path, scene, summary in runs
+        ]
     out = open(args.output, "w", newline="", encoding="utf-8") if args.output else sys.stdout
     try:
         writer = csv.writer(out)
-        writer.writerow(["file", *shown, *RUN_SCALARS])
-        for path, scene, scalars in rows:
-            writer.writerow([path, *(scene[name] for name in shown), *(f"{v:.6g}" for v in scalars.values())])
+        writer.writerow(["file", *shown, *columns])
+        for row in rows:
+            writer.writerow([f"{v:.6g}" if isinstance(v, float) else v for v in row])
     finally:
         if out is not sys.stdout:
             out.close()
@@ -452,6 +473,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     su.add_argument("run_files", nargs="+", help="netCDF files of `ringsim run`")
     su.add_argument("-o", "--output", help="the CSV to write (default: standard output)")
     su.add_argument("--q-h", type=float, default=5.0, help="Renyi exponent of the scaled H_q (default %(default)g)")
+    su.add_argument(
+        "--by-size", action="store_true", help="a size distribution's rows per size bin and pair of bins (Table 4)"
+    )
     su.set_defaults(run=summary_command)
     an = sub.add_parser("animate", help="a run file's snapshots as a movie: GIF, or MP4 where ffmpeg is installed")
     an.add_argument("run_file", help="a netCDF file of `ringsim run`")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -11,6 +11,24 @@ from ringsim import _core
 from ringsim.scene import Scene
 
 FloatArray = npt.NDArray[np.float64]
+
+
+class ContactOnsets(NamedTuple):
+    """Contact onsets in the order they happened. An impact is one approach of two particles: a pair whose contact
+    ends with negative Hill energy (½|v|² − 3/2 Ω²x² + ½ Ω²z² − G(m_i + m_j)/d, Ohtsuki's capture test) has not
+    parted, and its next contact belongs to the same impact (``impact`` False) unless its surfaces were more than
+    ``_core.IMPACT_CAPTURE_GAP`` of the smaller radius apart meanwhile. Without self-gravity every onset is an impact.
+
+    ``i``, ``j`` the pair; ``speed`` normal approach speed (m/s); ``relative_speed`` |v_i - v_j| at the step boundary
+    that counts the onset (m/s); ``gap`` the widest gap between the surfaces since the pair's previous contact (m;
+    +inf: none seen since the pair came within the neighbour list's reach, or wider than that limit)."""
+
+    i: npt.NDArray[np.uint32]
+    j: npt.NDArray[np.uint32]
+    speed: FloatArray
+    relative_speed: FloatArray
+    gap: FloatArray
+    impact: npt.NDArray[np.bool_]
 
 
 class Simulation:
@@ -85,7 +103,8 @@ class Simulation:
 
     @property
     def counters(self) -> dict[str, float]:
-        """Work counters: steps, impacts (contact onsets), contact and gravity pair evaluations,
+        """Work counters: steps, impacts (one per approach, :class:`ContactOnsets`), contacts (every contact onset),
+        contact and gravity pair evaluations,
         gravity refreshes, neighbour-list rebuilds and partial refreshes, max_overlap (ξ/(r_i + r_j)), wall_seconds."""
         return dict(self._sim.counters)
 
@@ -132,10 +151,9 @@ class Simulation:
         """Continues from :meth:`checkpoint` of a simulation of the same scene."""
         self._sim.restore(checkpoint)
 
-    def drain_impacts(self) -> tuple[npt.NDArray[np.uint32], npt.NDArray[np.uint32], FloatArray]:
-        """(i, j, normal approach speed in m/s) of the contact onsets since the last call."""
-        i, j, speed = self._sim.drain_impacts()
-        return i, j, speed
+    def drain_impacts(self) -> ContactOnsets:
+        """The contact onsets since the last call, oldest first."""
+        return ContactOnsets(*self._sim.drain_impacts())
 
     def probe_acceleration(
         self, *, frame: bool = True, gravity: bool = True, contacts: bool = True

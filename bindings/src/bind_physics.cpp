@@ -4,6 +4,7 @@
 #include <pybind11/pybind11.h>
 
 #include "bindings.hpp"
+#include "contacts.hpp"
 #include "gravity.hpp"
 #include "neighbours.hpp"
 #include "parameters.hpp"
@@ -18,6 +19,7 @@ namespace ringsim::bindings {
 void export_physics(py::module_& m) {
   m.attr("G") = units::G;
   m.attr("SATURN_GM") = units::saturn_gm;
+  m.attr("IMPACT_CAPTURE_GAP") = capture_gap;
   m.def(
       "clipped_dashpot",
       [](double g) {

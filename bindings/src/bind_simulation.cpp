@@ -26,6 +26,9 @@ py::dict time_gravity(Simulation& s, int batches, double min_seconds);
 namespace {
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using F64 = Array;
+using F32 = py::array_t<float, py::array::c_style | py::array::forcecast>;
+using U32 = py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>;
 
 std::vector<double> flat(const Array& a) { return std::vector<double>(a.data(), a.data() + a.size()); }
 
@@ -42,6 +45,7 @@ py::dict counters_dict(const Counters& c) {
   py::dict d;
   d["steps"] = c.steps;
   d["impacts"] = c.impacts;
+  d["contacts"] = c.contacts;
   d["contact_pair_evaluations"] = c.contact_pair_evaluations;
   d["gravity_pair_evaluations"] = c.gravity_pair_evaluations;
   d["gravity_refreshes"] = c.gravity_refreshes;
@@ -71,6 +75,7 @@ Counters counters_from(const py::dict& d) {
   auto f64 = [&](const char* k) { return d[k].cast<double>(); };
   c.steps = i64("steps");
   c.impacts = i64("impacts");
+  c.contacts = i64("contacts");
   c.contact_pair_evaluations = i64("contact_pair_evaluations");
   c.gravity_pair_evaluations = i64("gravity_pair_evaluations");
   c.gravity_refreshes = i64("gravity_refreshes");
@@ -99,13 +104,18 @@ Counters counters_from(const py::dict& d) {
 py::tuple impact_arrays(const std::vector<ImpactEvent>& events) {
   const auto n = static_cast<py::ssize_t>(events.size());
   py::array_t<std::uint32_t> i(n), j(n);
-  py::array_t<double> speed(n);
+  py::array_t<double> speed(n), relative(n), gap(n);
+  py::array_t<bool> impact(n);
   for (py::ssize_t k = 0; k < n; ++k) {
-    i.mutable_at(k) = events[static_cast<std::size_t>(k)].i;
-    j.mutable_at(k) = events[static_cast<std::size_t>(k)].j;
-    speed.mutable_at(k) = events[static_cast<std::size_t>(k)].speed;
+    const auto& e = events[static_cast<std::size_t>(k)];
+    i.mutable_at(k) = e.i;
+    j.mutable_at(k) = e.j;
+    speed.mutable_at(k) = e.speed;
+    relative.mutable_at(k) = e.relative_speed;
+    gap.mutable_at(k) = e.gap;
+    impact.mutable_at(k) = e.impact;
   }
-  return py::make_tuple(i, j, speed);
+  return py::make_tuple(i, j, speed, relative, gap, impact);
 }
 
 // A checkpoint as a dict of NumPy arrays and numbers (what the Python side stores).
@@ -118,8 +128,8 @@ py::dict checkpoint_dict(const Checkpoint& c) {
   const auto n = static_cast<py::ssize_t>(c.contacts.size());
   py::array_t<std::uint32_t> pairs({n, static_cast<py::ssize_t>(2)});
   py::array_t<double> gamma(n);
-  py::array_t<std::uint8_t> flags({n, static_cast<py::ssize_t>(2)});
-  py::array_t<float> onset_speed(n);
+  py::array_t<std::uint8_t> flags({n, static_cast<py::ssize_t>(3)});
+  py::array_t<float> onset_speed(n), widest(n);
   for (py::ssize_t k = 0; k < n; ++k) {
     const auto& p = c.contacts[static_cast<std::size_t>(k)];
     pairs.mutable_at(k, 0) = p.i;
@@ -127,9 +137,12 @@ py::dict checkpoint_dict(const Checkpoint& c) {
     gamma.mutable_at(k) = p.gamma;
     flags.mutable_at(k, 0) = p.active;
     flags.mutable_at(k, 1) = p.pending;
+    flags.mutable_at(k, 2) = p.bound;
     onset_speed.mutable_at(k) = p.onset_speed;
+    widest.mutable_at(k) = p.widest_d2;
   }
   d["contact_pairs"] = pairs;
+  d["contact_widest_d2"] = widest;
   d["contact_onset_speed"] = onset_speed;
   d["contact_gamma"] = gamma;
   d["contact_flags"] = flags;
@@ -141,6 +154,9 @@ py::dict checkpoint_dict(const Checkpoint& c) {
   d["impact_i"] = impacts[0];
   d["impact_j"] = impacts[1];
   d["impact_speed"] = impacts[2];
+  d["impact_relative_speed"] = impacts[3];
+  d["impact_gap"] = impacts[4];
+  d["impact_begins"] = impacts[5];
   d["paper_until"] = c.paper_until;
   d["paper_span"] = c.paper_span;
   d["counters"] = counters_dict(c.counters);
@@ -153,19 +169,17 @@ Checkpoint checkpoint_from(const py::dict& d) {
   c.pos = d["positions"].cast<Vec3Array>();
   c.vel = d["velocities"].cast<Vec3Array>();
   c.spin = d["spins"].cast<Vec3Array>();
-  const auto pairs = d["contact_pairs"].cast<py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>>();
-  const auto gamma = d["contact_gamma"].cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
+  const auto pairs = d["contact_pairs"].cast<U32>();
+  const auto gamma = d["contact_gamma"].cast<F64>();
   const auto flags = d["contact_flags"].cast<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>();
   const auto n = gamma.size();
   if (pairs.ndim() != 2 || pairs.shape(0) != n || pairs.shape(1) != 2 || flags.ndim() != 2 || flags.shape(0) != n ||
-      flags.shape(1) != 2)
+      flags.shape(1) != 3)
     throw std::invalid_argument("checkpoint contact arrays have inconsistent shapes");
-  // absent from checkpoints written before integrator rk4_onset existed: no onset caught up
-  py::array_t<float, py::array::c_style | py::array::forcecast> onset_speed(n);
-  std::fill_n(onset_speed.mutable_data(), n, 0.0f);
-  if (d.contains("contact_onset_speed"))
-    onset_speed = d["contact_onset_speed"].cast<py::array_t<float, py::array::c_style | py::array::forcecast>>();
-  if (onset_speed.size() != n) throw std::invalid_argument("checkpoint contact arrays have inconsistent shapes");
+  const auto onset_speed = d["contact_onset_speed"].cast<F32>();
+  const auto widest = d["contact_widest_d2"].cast<F32>();
+  if (onset_speed.size() != n || widest.size() != n)
+    throw std::invalid_argument("checkpoint contact arrays have inconsistent shapes");
   for (py::ssize_t k = 0; k < n; ++k) {
     ContactPair p;
     p.i = pairs.at(k, 0);
@@ -173,19 +187,26 @@ Checkpoint checkpoint_from(const py::dict& d) {
     p.gamma = gamma.at(k);
     p.active = flags.at(k, 0) != 0;
     p.pending = flags.at(k, 1) != 0;
+    p.bound = flags.at(k, 2) != 0;
     p.onset_speed = onset_speed.at(k);
+    p.widest_d2 = widest.at(k);
     c.contacts.push_back(p);
   }
   c.gravity_valid = d["gravity_valid"].cast<bool>();
   c.gravity_t0 = d["gravity_t0"].cast<double>();
   c.gravity_acc = d["gravity_acc"].cast<Vec3Array>();
   c.gravity_jerk = d["gravity_jerk"].cast<Vec3Array>();
-  const auto ii = d["impact_i"].cast<py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>>();
-  const auto jj = d["impact_j"].cast<py::array_t<std::uint32_t, py::array::c_style | py::array::forcecast>>();
-  const auto sp = d["impact_speed"].cast<py::array_t<double, py::array::c_style | py::array::forcecast>>();
-  if (ii.size() != sp.size() || jj.size() != sp.size())
+  const auto ii = d["impact_i"].cast<U32>();
+  const auto jj = d["impact_j"].cast<U32>();
+  const auto sp = d["impact_speed"].cast<F64>();
+  const auto rel = d["impact_relative_speed"].cast<F64>();
+  const auto gap = d["impact_gap"].cast<F64>();
+  const auto begins = d["impact_begins"].cast<py::array_t<bool, py::array::c_style | py::array::forcecast>>();
+  const auto m = sp.size();
+  if (ii.size() != m || jj.size() != m || rel.size() != m || gap.size() != m || begins.size() != m)
     throw std::invalid_argument("checkpoint impact arrays have inconsistent lengths");
-  for (py::ssize_t k = 0; k < sp.size(); ++k) c.impacts.push_back({ii.at(k), jj.at(k), sp.at(k)});
+  for (py::ssize_t k = 0; k < m; ++k)
+    c.impacts.push_back({ii.at(k), jj.at(k), sp.at(k), rel.at(k), gap.at(k), begins.at(k)});
   c.counters = counters_from(d["counters"].cast<py::dict>());
   // absent from checkpoints of earlier versions: Checkpoint's defaults (a fast step first, the shortest paper span)
   if (d.contains("paper_until")) c.paper_until = d["paper_until"].cast<std::int64_t>();
@@ -243,7 +264,8 @@ void export_simulation(py::module_& m) {
           "Continues from checkpoint(); the same scene is required.")
       .def(
           "drain_impacts", [](Simulation& s) { return impact_arrays(s.drain_impacts()); },
-          "(i, j, normal speed m/s) of the contact onsets since the last call.")
+          "(i, j, normal speed m/s, relative speed m/s, widest gap m, begins an impact) of the contact onsets since the "
+          "last call.")
       .def(
           "set_state",
           [](Simulation& s, const Vec3Array& pos, const Vec3Array& vel, std::optional<Vec3Array> spin) {

@@ -77,3 +77,21 @@ TEST_CASE("a head-on impact realises the constant law's restitution") {
     }
   }
 }
+
+// The Hill energy that decides whether a pair parts bound (one impact, contacts.hpp) is the Jacobi integral of
+// Hill's equations for the relative motion: conserved along a free trajectory of them, so it is checked against a
+// closed form at three states: at rest at contact it is the pair's potential alone, radially the tide lowers it by
+// (3/2)Ω²x², vertically the vertical restoring force raises it by ½Ω²z²; a relative speed adds ½v².
+TEST_CASE("hill_energy: the Jacobi integral of a pair's relative motion") {
+  using ringsim::Vec3;
+  const double omega = 1.5e-4, gm = 6.674e-11 * 7540.0, d = 2.0;  // two 1 m ice spheres at contact
+  CHECK(ringsim::hill_energy(Vec3(d, 0, 0), Vec3::Zero(), 0.0, gm) == doctest::Approx(-gm / d).epsilon(1e-15));
+  CHECK(ringsim::hill_energy(Vec3(d, 0, 0), Vec3::Zero(), omega, gm) ==
+        doctest::Approx(-gm / d - 1.5 * omega * omega * d * d).epsilon(1e-15));
+  CHECK(ringsim::hill_energy(Vec3(0, 0, d), Vec3(0, 3e-4, 4e-4), omega, gm) ==
+        doctest::Approx(0.5 * 25e-8 + 0.5 * omega * omega * d * d - gm / d).epsilon(1e-15));
+  // escape speed at contact: just below it the pair is bound, just above it is not (no tide)
+  const double v_esc = std::sqrt(2.0 * gm / d);
+  CHECK(ringsim::hill_energy(Vec3(d, 0, 0), Vec3(0.999 * v_esc, 0, 0), 0.0, gm) < 0.0);
+  CHECK(ringsim::hill_energy(Vec3(d, 0, 0), Vec3(1.001 * v_esc, 0, 0), 0.0, gm) > 0.0);
+}

@@ -40,7 +40,7 @@ from _text import (  # noqa: E402
     sig,
 )
 
-from ringsim._core import G  # noqa: E402
+from ringsim._core import IMPACT_CAPTURE_GAP, G  # noqa: E402
 from ringsim.survey.plan import SIZE_DISTRIBUTION_VALUE, TABLE_EXPERIMENTS  # noqa: E402
 
 PAPER_A_KM = 130_000  # km: the distance of the paper's Tables 3 and 4
@@ -360,7 +360,7 @@ def steady_html(
         "the 3-D velocity dispersion, c<sub>local</sub> the local one (10 nearest neighbours), v<sub>esc</sub> the "
         "escape speed of a particle pair (error of the ratio propagated from c<sub>local</sub> and "
         "v<sub>esc</sub>), Q Toomre's parameter (eq. 23, from c<sub>total</sub>), L/λ<sub>cr</sub> the box width "
-        "over the critical wavelength, impacts per particle per orbit.",
+        "over the critical wavelength, impacts per particle per orbit (one per approach of a pair, as in Table 4).",
         f"Paper: {PAPER_SHORT}, Table 3, at a = {PAPER_A_KM:,} km; our copy of the paper holds out every column but "
         "L/λ<sub>cr</sub>, so only that one is compared.",
     ]
@@ -448,7 +448,7 @@ def sizes_rows(dataset: Any, analysis: Any, a_km: float, value: str = SIZE_DISTR
         return to_cm_s(point[name], point[name].attrs.get("units", ""), name)
 
     c_total, c_local = speed("c_total_by_size"), speed("c_local_by_size")
-    v_imp = speed("impact_speed_by_size")
+    v_imp = speed("impact_relative_speed_by_size")
     rows: list[dict[str, Any]] = []
     for i, name in enumerate(names):
         row: dict[str, Any] = {
@@ -474,12 +474,14 @@ def sizes_rows(dataset: Any, analysis: Any, a_km: float, value: str = SIZE_DISTR
         v_esc = (2.0 * G * (m1 + m2) / (r1 + r2)) ** 0.5 * 100.0  # cm s^-1
         imp = v_imp.isel(size_bin=i, size_bin_other=j)
         rate = point["impacts_per_orbit_by_size"].isel(size_bin=i, size_bin_other=j)
+        contacts = point["contacts_per_orbit_by_size"].isel(size_bin=i, size_bin_other=j)
         row = {"kind": "pair", "row": f"{names[i]}–{names[j]}", "a_km": at, "n_seeds": len(ran)}
         for column, sem_column, values in (
             ("v_imp_cm_s", "v_imp_sem_cm_s", imp.values),
             ("v_esc_cm_s", "v_esc_sem_cm_s", v_esc.values),
             ("v_imp_over_v_esc", "v_imp_over_v_esc_sem", (imp / v_esc).values),
             ("impacts_per_orbit", "impacts_per_orbit_sem", rate.values),
+            ("contacts_per_orbit", "contacts_per_orbit_sem", contacts.values),
         ):
             row[column], row[sem_column], _ = _mean_sem(values)
         rows.append(row)
@@ -506,9 +508,13 @@ def sizes_html(rows: Sequence[Mapping[str, Any]], analysis: Any, dataset: Any, s
         f"Particles in {sum(r['kind'] == 'size bin' for r in rows)} logarithmic size bins (centres {centres} m); "
         "seed means ± standard error over seeds after the discarded start. ⟨r⟩ mean radius and N particles per "
         "bin; c<sub>total</sub> and c<sub>local</sub> velocity dispersions of the bin's particles; v<sub>imp</sub> "
-        "rms normal impact speed between the two bins; v<sub>esc</sub> = (2G(m<sub>1</sub>+m<sub>2</sub>)/"
-        "(r<sub>1</sub>+r<sub>2</sub>))<sup>1/2</sup> of the bins' mean particles; impacts per orbit per particle "
-        "of the first bin with particles of the second.",
+        "rms relative speed |v<sub>1</sub> − v<sub>2</sub>| at the impacts between the two bins (not only its "
+        "normal part: the pair's energy, as in the escape criterion); v<sub>esc</sub> = (2G(m<sub>1</sub>+"
+        "m<sub>2</sub>)/(r<sub>1</sub>+r<sub>2</sub>))<sup>1/2</sup> of the bins' mean particles; impacts per orbit "
+        "per particle of the first bin with particles of the second, an impact being one approach of the pair (a "
+        "pair that parts with negative Hill energy and touches again within "
+        f"{IMPACT_CAPTURE_GAP:g} of the smaller radius makes no new impact: docs/model.md); contacts per orbit "
+        "the same for every contact onset, re-contacts within an impact included.",
         f"Paper: {PAPER_SHORT}, Table 4 (at {PAPER_A_KM:,} km, sizes 0.5–5 m): its values are held out of our copy of "
         "the paper as an independent check of the simulator, so nothing is compared here.",
         esc(rest),
@@ -516,26 +522,27 @@ def sizes_html(rows: Sequence[Mapping[str, Any]], analysis: Any, dataset: Any, s
     out = ['<table class="ringsim-table sizes" id="table4-data">', f"<caption>{' '.join(caption)}</caption>"]
     out.append(
         "<thead><tr><th>Size bin</th><th>⟨r⟩ [m]</th><th>N</th><th>c<sub>total</sub> [cm s<sup>−1</sup>]</th>"
-        "<th>c<sub>local</sub> [cm s<sup>−1</sup>]</th></tr></thead><tbody>"
+        "<th>c<sub>local</sub> [cm s<sup>−1</sup>]</th><th></th></tr></thead><tbody>"
     )
     for r in (r for r in rows if r["kind"] == "size bin"):
         out.append(
             f'<tr><td class="label">{esc(r["row"].capitalize())}</td><td class="num">'
             f'{pm(r["r_mean_m"], r["r_mean_sem_m"])}</td><td class="num">{pm(r["n_particles"], r["n_particles_sem"])}'
             f'</td><td class="num">{pm(r["c_total_cm_s"], r["c_total_sem_cm_s"])}</td><td class="num">'
-            f"{pm(r['c_local_cm_s'], r['c_local_sem_cm_s'])}</td></tr>"
+            f"{pm(r['c_local_cm_s'], r['c_local_sem_cm_s'])}</td><td></td></tr>"
         )
     out.append(
         '</tbody><tbody><tr class="subhead"><th>Pair</th><th>v<sub>imp</sub> [cm s<sup>−1</sup>]</th>'
         "<th>v<sub>esc</sub> [cm s<sup>−1</sup>]</th><th>v<sub>imp</sub>/v<sub>esc</sub></th>"
-        "<th>Impacts/orbit</th></tr>"
+        "<th>Impacts/orbit</th><th>Contacts/orbit</th></tr>"
     )
     for r in (r for r in rows if r["kind"] == "pair"):
         out.append(
             f'<tr><td class="label">{esc(r["row"].capitalize())}</td><td class="num">'
             f'{pm(r["v_imp_cm_s"], r["v_imp_sem_cm_s"])}</td><td class="num">{pm(r["v_esc_cm_s"], r["v_esc_sem_cm_s"])}'
             f'</td><td class="num">{pm(r["v_imp_over_v_esc"], r["v_imp_over_v_esc_sem"])}</td><td class="num">'
-            f"{pm(r['impacts_per_orbit'], r['impacts_per_orbit_sem'])}</td></tr>"
+            f'{pm(r["impacts_per_orbit"], r["impacts_per_orbit_sem"])}</td><td class="num">'
+            f"{pm(r['contacts_per_orbit'], r['contacts_per_orbit_sem'])}</td></tr>"
         )
     out.append("</tbody></table>")
     return "\n".join(out) + "\n"

@@ -31,12 +31,16 @@ RUN_SCALARS: dict[str, tuple[str, str]] = {
     "mean_H_q": ("1", "mean H_q after the discarded start, q_H = 5, ~5 particles per cell (method 3)"),
     "mean_H_q_scaled": ("1", "mean H_q after the discarded start at the value's q_H (method 3, scaled)"),
     "T_acc": ("1", "orbital periods until the first aggregate (inf: none)"),
-    "N_acc": ("1", "impacts per particle before the first aggregate (a pair impact counts for both; inf: none)"),
+    "N_acc": ("1", f"{diagnostics.IMPACT} per particle before the first aggregate (both of a pair count; inf: none)"),
     "c_total": ("m s-1", "mean 3-D velocity dispersion after the discarded start"),
     "c_r": ("m s-1", "mean radial velocity dispersion after the discarded start"),
     "c_local": ("m s-1", "mean local velocity dispersion (10 nearest neighbours) after the discarded start"),
     "toomre_q": ("1", "mean Toomre Q (eq. 23) after the discarded start"),
-    "impact_rate": ("1", "impacts per particle per orbital period after the discarded start (both of a pair count)"),
+    "impact_rate": (
+        "1",
+        f"{diagnostics.IMPACT} per particle per orbital period after the discarded start (both of a pair count)",
+    ),
+    "contact_rate": ("1", "contact onsets per particle per orbital period after the discarded start (re-contacts too)"),
     "spin_z_over_omega": ("1", "largest clump's spin omega_z/Omega, mean over the last 10 orbits"),
     "spin_z_over_omega_std": ("1", "its standard deviation over the last 10 orbits"),
     "mean_particle_spin_z_over_omega": ("1", "mean particle spin_z/Omega in the snapshots of the last 10 orbits"),
@@ -65,11 +69,15 @@ SIZE_SCALARS: dict[str, tuple[str, str]] = {
     "c_local_by_size": ("m s-1", "local velocity dispersion of particles of each size bin (snapshots after the start)"),
 }
 PAIR_SCALARS: dict[str, tuple[str, str]] = {
-    "impact_speed_by_size": ("m s-1", "rms normal impact speed between size bins after the discarded start"),
+    **diagnostics.IMPACT_SPEEDS_BY_SIZE,
     "impacts_per_orbit_by_size": (
         "1",
-        "impacts per particle of the first bin per orbit with particles of the second bin (each particle of a pair "
-        "counts its impact)",
+        f"{diagnostics.IMPACT} per particle of the first bin per orbit with particles of the second bin (both of a "
+        "pair count)",
+    ),
+    "contacts_per_orbit_by_size": (
+        "1",
+        "contact onsets (re-contacts within an impact too) per particle of the first bin per orbit with the second's",
     ),
 }
 
@@ -87,6 +95,7 @@ WHOLE_RUN_SCALARS = (
     "c_local",
     "toomre_q",
     "impact_rate",
+    "contact_rate",
     "spin_z_over_omega",
     "spin_z_over_omega_std",
     "mean_particle_spin_z_over_omega",
@@ -98,7 +107,9 @@ WHOLE_RUN_SCALARS = (
     "c_total_by_size",
     "c_local_by_size",
     "impact_speed_by_size",
+    "impact_relative_speed_by_size",
     "impacts_per_orbit_by_size",
+    "contacts_per_orbit_by_size",
 )
 
 
@@ -142,7 +153,7 @@ def run_summary(ds: Any, q_h: float) -> dict[str, Any]:
     else:
         out["mean_H_q_scaled"] = math.nan
     out["mean_renyi"] = np.nanmean(renyi.values[post], axis=0) if post.any() else np.full(renyi.shape[1:], math.nan)
-    for name in ("c_total", "c_r", "c_local", "toomre_q", "impact_rate"):
+    for name in ("c_total", "c_r", "c_local", "toomre_q", "impact_rate", "contact_rate"):
         out[name] = _nanmean(ds[name].values[post])
     last = _post(times, orbits - 10.0)
     for name, key in (
@@ -204,16 +215,19 @@ def _by_size(ds: Any, post: npt.NDArray[np.bool_], discard: float, orbits: float
     else:
         out["c_local_by_size"] = np.full(k, math.nan)
     if "impact_count_by_size" in ds:
-        count = np.asarray(ds["impact_count_by_size"].values, dtype=np.float64)
         span = max(orbits - discard, _TOL)
-        out["impact_speed_by_size"] = np.asarray(ds["impact_speed_by_size"].values, dtype=np.float64)
+        for name in diagnostics.IMPACT_SPEEDS_BY_SIZE:
+            out[name] = np.asarray(ds[name].values, dtype=np.float64)
         # impacts of a particle of bin i with particles of bin j (count is symmetric, each i-j impact once): an
         # impact between bins i != j is one impact of one particle of bin i, one within bin i is one of two
-        per_bin = count + np.diag(np.diag(count))
-        out["impacts_per_orbit_by_size"] = per_bin / n[:, None] / span
+        for name, key in (("impacts", "impact_count_by_size"), ("contacts", "contact_count_by_size")):
+            count = np.asarray(ds[key].values, dtype=np.float64)
+            out[f"{name}_per_orbit_by_size"] = (count + np.diag(np.diag(count))) / n[:, None] / span
     else:
-        out["impact_speed_by_size"] = np.full((k, k), math.nan)
+        for name in diagnostics.IMPACT_SPEEDS_BY_SIZE:
+            out[name] = np.full((k, k), math.nan)
         out["impacts_per_orbit_by_size"] = np.full((k, k), math.nan)
+        out["contacts_per_orbit_by_size"] = np.full((k, k), math.nan)
     return out
 
 

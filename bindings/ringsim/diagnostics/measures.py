@@ -32,7 +32,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import breadth_first_order, connected_components
 from scipy.spatial import cKDTree
 
-from ringsim._core import G
+from ringsim._core import IMPACT_CAPTURE_GAP, G
 
 if TYPE_CHECKING:
     from ringsim.simulation import Simulation
@@ -365,6 +365,24 @@ def dispersions_by_size(
             for key, value in velocity_dispersions(pos[sel], vel[sel], omega, shear).items():
                 out[key][k] = value
     return out
+
+
+# What an impact is, for the variables' long names (the definition: ringsim.simulation.ContactOnsets).
+IMPACT = (
+    "impacts (one per approach: a pair that parts with negative Hill energy and comes back within "
+    f"{IMPACT_CAPTURE_GAP:g} of the smaller radius makes no new one)"
+)
+# The by-size impact speeds of a run file and of the gathered results: name -> (units, long_name)
+IMPACT_SPEEDS_BY_SIZE: dict[str, tuple[str, str]] = {
+    "impact_speed_by_size": (
+        "m s-1",
+        "rms normal approach speed of impacts between size bins after the discarded start",
+    ),
+    "impact_relative_speed_by_size": (
+        "m s-1",
+        "rms relative speed |v_i - v_j| of impacts between size bins after the discarded start (Table 4's v_imp)",
+    ),
+}
 
 
 def impacts_per_particle(pair_impacts: float, n: int) -> float:

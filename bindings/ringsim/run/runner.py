@@ -30,7 +30,7 @@ from ringsim.diagnostics.measures import Box
 from ringsim.provenance import cpu_model, software
 from ringsim.run.files import check_output
 from ringsim.scene import Scene
-from ringsim.simulation import Simulation
+from ringsim.simulation import ContactOnsets, Simulation
 
 CHECKPOINT_SUFFIX = ".checkpoint.npz"
 RENYI_Q_DEFAULT = 5.0  # q_H of the paper's standard analysis
@@ -117,6 +117,9 @@ class RunError(RuntimeError):
 # Sampling
 
 
+BY_SIZE_SUMS = ("impact_count", "contact_count", "impact_sum_sq", "impact_relative_sum_sq")
+
+
 @dataclass
 class Sampler:
     """Collects the time series and snapshots of one run; everything in it is a function of the states it saw,
@@ -128,9 +131,14 @@ class Sampler:
     size_edges: npt.NDArray[np.float64] | None
     records: dict[str, list[Any]] = dataclasses.field(default_factory=dict)
     snapshots: dict[str, list[Any]] = dataclasses.field(default_factory=dict)
-    impact_sum_sq: npt.NDArray[np.float64] | None = None  # post-discard impact speeds by size bins
-    impact_count: npt.NDArray[np.float64] | None = None
+    # After the discarded start, by size bins (impact_speed_table): the impacts' squared normal and whole relative
+    # speeds summed, the impacts and all contact onsets counted
+    impact_sum_sq: Any = None
+    impact_relative_sum_sq: Any = None
+    impact_count: Any = None
+    contact_count: Any = None
     last_impacts: int = 0
+    last_contacts: int = 0
     last_time: float = 0.0
 
     def add(self, name: str, value: Any) -> None:
@@ -150,19 +158,21 @@ class Sampler:
         self.add("c_local", diagnostics.local_dispersion(pos, vel, box))
         self.add("toomre_q", diagnostics.toomre_q(disp["c_r"], box.omega, d["Sigma"]))
         counters = sim.counters
-        impacts = int(counters["impacts"])
+        impacts, contacts = int(counters["impacts"]), int(counters["contacts"])
         span = t - self.last_time
-        since = diagnostics.impacts_per_particle(impacts - self.last_impacts, self.n)
-        self.add("impact_rate", since / span if span > 0 else math.nan)
+        for name, count, before in (
+            ("impact_rate", impacts, self.last_impacts),
+            ("contact_rate", contacts, self.last_contacts),
+        ):
+            since = diagnostics.impacts_per_particle(count - before, self.n)
+            self.add(name, since / span if span > 0 else math.nan)
         self.add("impacts_per_particle", diagnostics.impacts_per_particle(impacts, self.n))
-        i, j, speed = sim.drain_impacts()
+        onsets = sim.drain_impacts()
+        speed = onsets.speed[onsets.impact]
         self.add("impact_speed_rms", float(np.sqrt(np.mean(speed**2))) if len(speed) else math.nan)
-        if self.size_edges is not None and t > discard and len(speed):
-            rms, count = diagnostics.impact_speed_table(i, j, speed, radii, self.size_edges)
-            sum_sq = np.nan_to_num(rms**2 * count)
-            self.impact_sum_sq = sum_sq if self.impact_sum_sq is None else self.impact_sum_sq + sum_sq
-            self.impact_count = count if self.impact_count is None else self.impact_count + count
-        self.last_impacts, self.last_time = impacts, t
+        if self.size_edges is not None and t > discard:
+            self.add_by_size(onsets, radii)
+        self.last_impacts, self.last_contacts, self.last_time = impacts, contacts, t
         table = diagnostics.renyi_table(pos[:, 0], pos[:, 1], box.L, s.renyi_grids, s.renyi_q)
         self.add("renyi", table)
         grid = diagnostics.default_renyi_grid(self.n)
@@ -191,6 +201,26 @@ class Sampler:
             for key in ("c_total", "c_r", "c_theta", "c_z"):
                 self.add(f"{key}_by_size", by_size[key])
 
+    def add_by_size(self, onsets: ContactOnsets, radii: npt.NDArray[np.float64]) -> None:
+        """The impacts' counts and squared speeds between size bins, and the counts of all contact onsets."""
+        assert self.size_edges is not None
+        hit = onsets.impact
+        tables = [
+            diagnostics.impact_speed_table(onsets.i[hit], onsets.j[hit], v[hit], radii, self.size_edges)
+            for v in (onsets.speed, onsets.relative_speed)
+        ]
+        _, contacts = diagnostics.impact_speed_table(onsets.i, onsets.j, onsets.speed, radii, self.size_edges)
+        count = tables[0][1]
+        sum_sq = [np.nan_to_num(rms**2 * count) for rms, _ in tables]
+        if self.impact_count is None:
+            self.impact_count, self.contact_count = count, contacts
+            self.impact_sum_sq, self.impact_relative_sum_sq = sum_sq
+        else:
+            self.impact_count = self.impact_count + count
+            self.contact_count = self.contact_count + contacts
+            self.impact_sum_sq = self.impact_sum_sq + sum_sq[0]
+            self.impact_relative_sum_sq = self.impact_relative_sum_sq + sum_sq[1]
+
     def snapshot(self, sim: Simulation) -> None:
         self.snapshots.setdefault("snapshot_time", []).append(orbits_of(sim))
         self.snapshots.setdefault("positions", []).append(sim.positions.copy())
@@ -202,9 +232,10 @@ class Sampler:
     def to_arrays(self) -> dict[str, npt.NDArray[Any]]:
         out = {f"rec/{k}": np.asarray(v) for k, v in self.records.items()}
         out.update({f"snap/{k}": np.asarray(v) for k, v in self.snapshots.items()})
-        if self.impact_sum_sq is not None and self.impact_count is not None:
-            out["impact_sum_sq"], out["impact_count"] = self.impact_sum_sq, self.impact_count
-        out["last"] = np.array([self.last_impacts, self.last_time])
+        if self.impact_count is not None:
+            for key in BY_SIZE_SUMS:
+                out[key] = getattr(self, key)
+        out["last"] = np.array([self.last_impacts, self.last_time, self.last_contacts])
         return out
 
     def load_arrays(self, arrays: dict[str, npt.NDArray[Any]]) -> None:
@@ -213,9 +244,11 @@ class Sampler:
                 self.records[key[4:]] = list(value)
             elif key.startswith("snap/"):
                 self.snapshots[key[5:]] = list(value)
-        if "impact_sum_sq" in arrays:
-            self.impact_sum_sq, self.impact_count = arrays["impact_sum_sq"], arrays["impact_count"]
-        self.last_impacts, self.last_time = int(arrays["last"][0]), float(arrays["last"][1])
+        if "impact_count" in arrays:
+            for key in BY_SIZE_SUMS:
+                setattr(self, key, arrays[key])
+        last = arrays["last"]
+        self.last_impacts, self.last_time, self.last_contacts = int(last[0]), float(last[1]), int(last[2])
 
 
 def orbits_of(sim: Simulation) -> float:
@@ -245,10 +278,11 @@ VARIABLES: dict[str, tuple[str, str]] = {  # name: (units, long_name)
     "toomre_q": ("1", "Toomre parameter Q from c_r (eq. 23)"),
     "impact_rate": (
         "1",
-        "impacts per particle per orbital period since the previous sample (a pair impact counts for both particles)",
+        f"{diagnostics.IMPACT} per particle per orbital period since the previous sample (both of a pair count)",
     ),
-    "impacts_per_particle": ("1", "impacts per particle since the start (a pair impact counts for both particles)"),
-    "impact_speed_rms": ("m s-1", "rms normal speed of the impacts since the previous sample"),
+    "contact_rate": ("1", "contact onsets (re-contacts within an impact included) per particle per orbital period"),
+    "impacts_per_particle": ("1", f"{diagnostics.IMPACT} per particle since the start (both of a pair count)"),
+    "impact_speed_rms": ("m s-1", "rms normal approach speed of the impacts since the previous sample"),
     "renyi": ("1", "Renyi entropy H_q (eq. 25) for grids m_x = m_y and exponents q_H"),
     "H_q": ("1", "Renyi entropy H_q (eq. 25), about 5 particles per cell, q_H = 5"),
     "clump_label": ("1", "clump of each particle by decreasing size, -1 outside clumps"),
@@ -273,7 +307,7 @@ RESULTS: dict[str, tuple[str, str]] = {
     "aggregate_time_fraction": ("1", "fraction of the post-discard time with an aggregate present (method 2)"),
     "mean_H_q": ("1", "mean H_q after the discarded start (method 3)"),
     "T_acc": ("1", "orbital periods until the first aggregate (inf: none)"),
-    "N_acc": ("1", "impacts per particle before the first aggregate (a pair impact counts for both; inf: none)"),
+    "N_acc": ("1", f"{diagnostics.IMPACT} per particle before the first aggregate (both of a pair count; inf: none)"),
 }
 
 DERIVED_UNITS = {
@@ -433,19 +467,31 @@ def build_dataset(
             {"units": "m", "long_name": "size bin centre (geometric)"},
         )
         data["size_bin_edges"] = ("size_bin_edge", edges, {"units": "m", "long_name": "size bin edges"})
-        if sampler.impact_count is not None and sampler.impact_sum_sq is not None:
+        if sampler.impact_count is not None:
             count = sampler.impact_count
-            with np.errstate(invalid="ignore", divide="ignore"):
-                rms = np.sqrt(sampler.impact_sum_sq / count)
-            data["impact_speed_by_size"] = (
-                ("size_bin", "size_bin_other"),
-                rms,
-                {"units": "m s-1", "long_name": "rms normal impact speed between size bins after the discarded start"},
-            )
+            pair = ("size_bin", "size_bin_other")
+            for name, sum_sq in (
+                ("impact_speed_by_size", sampler.impact_sum_sq),
+                ("impact_relative_speed_by_size", sampler.impact_relative_sum_sq),
+            ):
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    data[name] = (
+                        pair,
+                        np.sqrt(sum_sq / count),
+                        {"units": "m s-1", "long_name": diagnostics.IMPACT_SPEEDS_BY_SIZE[name][1]},
+                    )
             data["impact_count_by_size"] = (
-                ("size_bin", "size_bin_other"),
+                pair,
                 count,
-                {"units": "1", "long_name": "impacts between size bins after the discarded start"},
+                {"units": "1", "long_name": f"{diagnostics.IMPACT} between size bins after the discarded start"},
+            )
+            data["contact_count_by_size"] = (
+                pair,
+                sampler.contact_count,
+                {
+                    "units": "1",
+                    "long_name": "contact onsets (re-contacts too) between size bins after the discarded start",
+                },
             )
 
     discard = settings.discard_for(sampler.scene)

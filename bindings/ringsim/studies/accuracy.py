@@ -263,9 +263,9 @@ def restitution_errors(scene: Scene, speeds: Sequence[float], axes: Sequence[str
     for axis in axes:
         for speed in speeds:
             hit = impact(pair, radii=(pair.sizes.radius,) * 2, speed=float(speed), axis=axis)
-            if hit.sim.counters["impacts"] != 1:
+            if hit.sim.counters["contacts"] != 1:
                 raise RuntimeError(
-                    f"the two-body impact at {speed} m/s along {axis} made {hit.sim.counters['impacts']} contacts"
+                    f"the two-body impact at {speed} m/s along {axis} made {hit.sim.counters['contacts']} contacts"
                 )
             target = restitution_target(pair, hit.vn_in)
             rows.append(
@@ -452,9 +452,9 @@ def energy_error(base: Scene, setup: ClusterSetup) -> dict[str, float]:
     for _ in range(samples):
         sim.advance(chunk)
         worst = max(worst, abs(sim.energy() - e0))
-    impacts = float(sim.counters["impacts"])
+    impacts = float(sim.counters["contacts"])
     if impacts:
-        raise RuntimeError(f"the contact-free cluster had {impacts:g} impacts: its energy is no integration check")
+        raise RuntimeError(f"the contact-free cluster had {impacts:g} contacts: its energy is no integration check")
     return {
         "error": worst / scale / sim.orbits,
         "final": (sim.energy() - e0) / scale,
