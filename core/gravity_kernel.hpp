@@ -252,6 +252,100 @@ void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& ro
   row.ax = sax, row.ay = say, row.az = saz, row.jx = sjx, row.jy = sjy, row.jz = sjz;
 }
 
+// Two rows a and b against the rows [begin, end) above both, in one loop that reads each j's columns and adds to
+// its sums once for the two rows (the reference kernels' "2 rows per pass"), and with half the runs' start-up and
+// reductions of one row at a time: mixed precision on AVX-512 (strip_pairs). Lanes past `end` (the run padded to
+// whole vectors) are masked to zero weight.
+template <bool WithJerk, XImage Image, class Real>
+void sum_run_pair(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& a, RowSum<Real>& b,
+                  std::size_t begin, std::size_t end) {
+  static_assert(std::is_same_v<Real, float>, "two rows per pass in mixed precision only");
+  const Real L = c.L, half = c.half, shear = c.shear, sh = c.sh, rg2 = c.rg2, G = c.G;
+  const Real* x = g.x.data();
+  const Real* y = g.y.data();
+  const Real* z = g.z.data();
+  const Real* vx = g.vx.data();
+  const Real* vy = g.vy.data();
+  const Real* vz = g.vz.data();
+  const Real* m = g.m.data();
+  const Real* r = g.r.data();
+  Real* ax = g.ax.data();
+  Real* ay = g.ay.data();
+  Real* az = g.az.data();
+  Real* jx = g.jx.data();
+  Real* jy = g.jy.data();
+  Real* jz = g.jz.data();
+  constexpr std::size_t lanes = vector_lanes<Real>();
+  const std::size_t stop = begin + (end - begin + lanes - 1) / lanes * lanes;
+  const Real xa = a.xi, ya = a.yi, za = a.zi, ra = a.ri, vxa = a.vxi, vya = a.vyi, vza = a.vzi, ma = a.mi;
+  const Real xb = b.xi, yb = b.yi, zb = b.zi, rb = b.ri, vxb = b.vxi, vyb = b.vyi, vzb = b.vzi, mb = b.mi;
+  Real sax = a.ax, say = a.ay, saz = a.az, sjx = a.jx, sjy = a.jy, sjz = a.jz;
+  Real tax = b.ax, tay = b.ay, taz = b.az, tjx = b.jx, tjy = b.jy, tjz = b.jz;
+  // One row's pair with j: separation, weight G/r³ (0 beyond R_grav or past the run) and, with the jerk, the
+  // bracket of eq. (A.5).
+  struct Pair {
+    Real dx, dy, dz, w, ex, ey, ez;
+  };
+  auto pair = [&](std::size_t j, Real xi, Real yi, Real zi, Real ri, Real vxi, Real vyi, Real vzi) {
+    Pair p{};
+    Real dx = xi - x[j], dy = yi - y[j];
+    const Real dz = zi - z[j];
+    Real image_dvy = 0;
+    if constexpr (Image == XImage::any) {
+      image_dvy = ShearingBox::nearest_image(L, half, sh, dx, dy) * shear;
+    } else {
+      if constexpr (Image == XImage::left) {
+        dx += L;
+        dy -= sh;
+      }
+      ShearingBox::nearest_in_y(L, half, dy);
+    }
+    const Real r2 = dx * dx + dy * dy + dz * dz;
+    const Real reach = ri + r[j];
+    const Real inv = Real(1) / std::max(std::sqrt(r2), reach);
+    p.dx = dx, p.dy = dy, p.dz = dz;
+    p.w = r2 < rg2 && j < end ? G * inv * inv * inv : Real(0);
+    if constexpr (WithJerk) {
+      const Real q = r2 < reach * reach ? Real(0) : inv * inv;
+      Real dvy = vyi - vy[j];
+      if constexpr (Image == XImage::any) dvy += image_dvy;
+      if constexpr (Image == XImage::left) dvy -= shear;
+      const Real dvx = vxi - vx[j], dvz = vzi - vz[j];
+      const Real radial = Real(3) * (dx * dvx + dy * dvy + dz * dvz) * q;
+      p.ex = dvx - radial * dx, p.ey = dvy - radial * dy, p.ez = dvz - radial * dz;
+    }
+    return p;
+  };
+#pragma omp simd reduction(+ : sax, say, saz, sjx, sjy, sjz, tax, tay, taz, tjx, tjy, tjz)
+  for (std::size_t j = begin; j < stop; ++j) {
+    const Pair p = pair(j, xa, ya, za, ra, vxa, vya, vza);
+    const Pair q = pair(j, xb, yb, zb, rb, vxb, vyb, vzb);
+    const Real pi = -p.w * m[j], pj = p.w * ma, qi = -q.w * m[j], qj = q.w * mb;
+    sax += pi * p.dx;
+    say += pi * p.dy;
+    saz += pi * p.dz;
+    tax += qi * q.dx;
+    tay += qi * q.dy;
+    taz += qi * q.dz;
+    ax[j] += pj * p.dx + qj * q.dx;
+    ay[j] += pj * p.dy + qj * q.dy;
+    az[j] += pj * p.dz + qj * q.dz;
+    if constexpr (WithJerk) {
+      sjx += pi * p.ex;
+      sjy += pi * p.ey;
+      sjz += pi * p.ez;
+      tjx += qi * q.ex;
+      tjy += qi * q.ey;
+      tjz += qi * q.ez;
+      jx[j] += pj * p.ex + qj * q.ex;
+      jy[j] += pj * p.ey + qj * q.ey;
+      jz[j] += pj * p.ez + qj * q.ez;
+    }
+  }
+  a.ax = sax, a.ay = say, a.az = saz, a.jx = sjx, a.jy = sjy, a.jz = sjz;
+  b.ax = tax, b.ay = tay, b.az = taz, b.jx = tjx, b.jy = tjy, b.jz = tjz;
+}
+
 // Row i's sums into its own rows.
 template <bool WithJerk, class Real>
 void finish_row(GravitySoa<Real>& g, const RowSum<Real>& row, std::size_t i) {
@@ -287,6 +381,47 @@ std::int64_t sum_row(GravitySoa<Real>& g, const PairConstants<Real>& c, std::siz
     }
   }
   finish_row<WithJerk>(g, row, i);
+  return examined;
+}
+
+// Rows i and i + 1 against the rows of runs above them, two rows per pass (sum_run_pair) where both reach, the pair
+// (i, i + 1) with row i alone. Returns the number of pairs examined.
+template <bool WithJerk, class Real>
+std::int64_t sum_row_pair(GravitySoa<Real>& g, const PairConstants<Real>& c, std::size_t i,
+                          const std::vector<std::size_t>& runs) {
+  RowSum<Real> a(g, i), b(g, i + 1);
+  std::int64_t examined = 0;
+  for (std::size_t k = 0; k < runs.size(); k += 3) {
+    const auto image = static_cast<XImage>(runs[k + 2]);
+    if (runs[k] <= i + 1 && i + 1 < runs[k + 1]) {  // the pair (i, i + 1), row i's alone
+      ++examined;
+      switch (image) {
+        case XImage::none:
+          sum_run<WithJerk, XImage::none>(g, c, a, i + 1, i + 2);
+          break;
+        case XImage::left:
+          sum_run<WithJerk, XImage::left>(g, c, a, i + 1, i + 2);
+          break;
+        default:
+          sum_run<WithJerk, XImage::any>(g, c, a, i + 1, i + 2);
+      }
+    }
+    const std::size_t run_begin = std::max(runs[k], i + 2), run_end = runs[k + 1];
+    if (run_begin >= run_end) continue;
+    examined += 2 * static_cast<std::int64_t>(run_end - run_begin);
+    switch (image) {
+      case XImage::none:
+        sum_run_pair<WithJerk, XImage::none>(g, c, a, b, run_begin, run_end);
+        break;
+      case XImage::left:
+        sum_run_pair<WithJerk, XImage::left>(g, c, a, b, run_begin, run_end);
+        break;
+      default:
+        sum_run_pair<WithJerk, XImage::any>(g, c, a, b, run_begin, run_end);
+    }
+  }
+  finish_row<WithJerk>(g, a, i);
+  finish_row<WithJerk>(g, b, i + 1);
   return examined;
 }
 
@@ -363,7 +498,15 @@ std::int64_t strip_pairs(GravitySoa<Real>& g, const PairConstants<Real>& c, cons
       for (std::size_t c = first_image; c < count; ++c)
         add_window(y, start[c], start[c + 1], centre - s, chord(image_distance(c)) + widening, box, through_image(c),
                    runs);
-      for (std::size_t i = block; i < block_end; ++i) examined += sum_row<WithJerk>(g, c, i, runs);
+      std::size_t i = block;
+#if defined(__AVX512F__)
+      // Mixed precision on AVX-512 two rows at a time: at N = 5000 0.83 of the rows' time one by one (AMD EPYC,
+      // docs/performance.md). Not in the one-strip order, where a row's runs are long and the pass paired was
+      // slower (1.05x at N = 500), nor on AVX2, whose 16 registers cannot hold two rows' sums and pairs.
+      if constexpr (std::is_same_v<Real, float>)
+        for (; i + 1 < block_end; i += 2) examined += sum_row_pair<WithJerk>(g, c, i, runs);
+#endif
+      for (; i < block_end; ++i) examined += sum_row<WithJerk>(g, c, i, runs);
     }
   return examined;
 }
