@@ -92,6 +92,18 @@ struct PairConstants {
         sh(static_cast<Real>(s)), rg2(static_cast<Real>(r_grav * r_grav)), G(static_cast<Real>(units::G)) {}
 };
 
+// The columns a pair loop reads (rows j's state) and adds to (their sums), as local pointers.
+template <class Real>
+struct Columns {
+  const Real *x, *y, *z, *vx, *vy, *vz, *m, *r;
+  Real *ax, *ay, *az, *jx, *jy, *jz;
+};
+template <class Real>
+Columns<Real> columns(GravitySoa<Real>& g) {
+  return {g.x.data(),  g.y.data(),  g.z.data(),  g.vx.data(), g.vy.data(), g.vz.data(), g.m.data(),
+          g.r.data(),  g.ax.data(), g.ay.data(), g.az.data(), g.jx.data(), g.jy.data(), g.jz.data()};
+}
+
 // Row i's constants and its sums over the rows of its runs.
 template <class Real>
 struct RowSum {
@@ -109,20 +121,7 @@ template <bool WithJerk, XImage Image, class Real>
 void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& row, std::size_t begin,
              std::size_t end) {
   const Real L = c.L, half = c.half, shear = c.shear, sh = c.sh, rg2 = c.rg2, G = c.G;
-  const Real* x = g.x.data();
-  const Real* y = g.y.data();
-  const Real* z = g.z.data();
-  const Real* vx = g.vx.data();
-  const Real* vy = g.vy.data();
-  const Real* vz = g.vz.data();
-  const Real* m = g.m.data();
-  const Real* r = g.r.data();
-  Real* ax = g.ax.data();
-  Real* ay = g.ay.data();
-  Real* az = g.az.data();
-  Real* jx = g.jx.data();
-  Real* jy = g.jy.data();
-  Real* jz = g.jz.data();
+  const auto [x, y, z, vx, vy, vz, m, r, ax, ay, az, jx, jy, jz] = columns(g);
   Real* pdx = g.pair_dx.data();
   Real* pdy = g.pair_dy.data();
   Real* pdz = g.pair_dz.data();
@@ -261,20 +260,7 @@ void sum_run_pair(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real
                   std::size_t begin, std::size_t end) {
   static_assert(std::is_same_v<Real, float>, "two rows per pass in mixed precision only");
   const Real L = c.L, half = c.half, shear = c.shear, sh = c.sh, rg2 = c.rg2, G = c.G;
-  const Real* x = g.x.data();
-  const Real* y = g.y.data();
-  const Real* z = g.z.data();
-  const Real* vx = g.vx.data();
-  const Real* vy = g.vy.data();
-  const Real* vz = g.vz.data();
-  const Real* m = g.m.data();
-  const Real* r = g.r.data();
-  Real* ax = g.ax.data();
-  Real* ay = g.ay.data();
-  Real* az = g.az.data();
-  Real* jx = g.jx.data();
-  Real* jy = g.jy.data();
-  Real* jz = g.jz.data();
+  const Columns<Real> col = columns(g);  // named in full: a lambda cannot capture structured bindings in C++17
   constexpr std::size_t lanes = vector_lanes<Real>();
   const std::size_t stop = begin + (end - begin + lanes - 1) / lanes * lanes;
   const Real xa = a.xi, ya = a.yi, za = a.zi, ra = a.ri, vxa = a.vxi, vya = a.vyi, vza = a.vzi, ma = a.mi;
@@ -288,8 +274,8 @@ void sum_run_pair(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real
   };
   auto pair = [&](std::size_t j, Real xi, Real yi, Real zi, Real ri, Real vxi, Real vyi, Real vzi) {
     Pair p{};
-    Real dx = xi - x[j], dy = yi - y[j];
-    const Real dz = zi - z[j];
+    Real dx = xi - col.x[j], dy = yi - col.y[j];
+    const Real dz = zi - col.z[j];
     Real image_dvy = 0;
     if constexpr (Image == XImage::any) {
       image_dvy = ShearingBox::nearest_image(L, half, sh, dx, dy) * shear;
@@ -301,16 +287,16 @@ void sum_run_pair(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real
       ShearingBox::nearest_in_y(L, half, dy);
     }
     const Real r2 = dx * dx + dy * dy + dz * dz;
-    const Real reach = ri + r[j];
+    const Real reach = ri + col.r[j];
     const Real inv = Real(1) / std::max(std::sqrt(r2), reach);
     p.dx = dx, p.dy = dy, p.dz = dz;
     p.w = r2 < rg2 && j < end ? G * inv * inv * inv : Real(0);
     if constexpr (WithJerk) {
       const Real q = r2 < reach * reach ? Real(0) : inv * inv;
-      Real dvy = vyi - vy[j];
+      Real dvy = vyi - col.vy[j];
       if constexpr (Image == XImage::any) dvy += image_dvy;
       if constexpr (Image == XImage::left) dvy -= shear;
-      const Real dvx = vxi - vx[j], dvz = vzi - vz[j];
+      const Real dvx = vxi - col.vx[j], dvz = vzi - col.vz[j];
       const Real radial = Real(3) * (dx * dvx + dy * dvy + dz * dvz) * q;
       p.ex = dvx - radial * dx, p.ey = dvy - radial * dy, p.ez = dvz - radial * dz;
     }
@@ -320,16 +306,16 @@ void sum_run_pair(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real
   for (std::size_t j = begin; j < stop; ++j) {
     const Pair p = pair(j, xa, ya, za, ra, vxa, vya, vza);
     const Pair q = pair(j, xb, yb, zb, rb, vxb, vyb, vzb);
-    const Real pi = -p.w * m[j], pj = p.w * ma, qi = -q.w * m[j], qj = q.w * mb;
+    const Real pi = -p.w * col.m[j], pj = p.w * ma, qi = -q.w * col.m[j], qj = q.w * mb;
     sax += pi * p.dx;
     say += pi * p.dy;
     saz += pi * p.dz;
     tax += qi * q.dx;
     tay += qi * q.dy;
     taz += qi * q.dz;
-    ax[j] += pj * p.dx + qj * q.dx;
-    ay[j] += pj * p.dy + qj * q.dy;
-    az[j] += pj * p.dz + qj * q.dz;
+    col.ax[j] += pj * p.dx + qj * q.dx;
+    col.ay[j] += pj * p.dy + qj * q.dy;
+    col.az[j] += pj * p.dz + qj * q.dz;
     if constexpr (WithJerk) {
       sjx += pi * p.ex;
       sjy += pi * p.ey;
@@ -337,9 +323,9 @@ void sum_run_pair(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real
       tjx += qi * q.ex;
       tjy += qi * q.ey;
       tjz += qi * q.ez;
-      jx[j] += pj * p.ex + qj * q.ex;
-      jy[j] += pj * p.ey + qj * q.ey;
-      jz[j] += pj * p.ez + qj * q.ez;
+      col.jx[j] += pj * p.ex + qj * q.ex;
+      col.jy[j] += pj * p.ey + qj * q.ey;
+      col.jz[j] += pj * p.ez + qj * q.ez;
     }
   }
   a.ax = sax, a.ay = say, a.az = saz, a.jx = sjx, a.jy = sjy, a.jz = sjz;
