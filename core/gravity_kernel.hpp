@@ -254,7 +254,8 @@ void sum_run(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& ro
 // Two rows a and b against the rows [begin, end) above both, in one loop that reads each j's columns and adds to
 // its sums once for the two rows (the reference kernels' "2 rows per pass"), and with half the runs' start-up and
 // reductions of one row at a time: mixed precision on AVX-512 (strip_pairs). Lanes past `end` (the run padded to
-// whole vectors) are masked to zero weight.
+// whole vectors) are masked to zero weight. The pair's geometry repeats sum_run's lines, as its fused double loop
+// does, for the reason given there.
 template <bool WithJerk, XImage Image, class Real>
 void sum_run_pair(GravitySoa<Real>& g, const PairConstants<Real>& c, RowSum<Real>& a, RowSum<Real>& b,
                   std::size_t begin, std::size_t end) {
