@@ -227,6 +227,27 @@ def test_a_damaged_checkpoint_names_itself_and_what_to_do(tmp_path: Path, kind: 
     assert len(message) < 300, message  # the reader's reason in one short line, not the file's bytes
 
 
+def test_a_checkpoint_of_another_version_says_so(tmp_path: Path, good_checkpoint: bytes) -> None:
+    """A checkpoint written by another ringsim version is refused naming both versions (its contact history and
+    counters need not mean the same: 0.2.0 began counting impacts per approach), not as another scene's."""
+    import io
+
+    with np.load(io.BytesIO(good_checkpoint), allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    identity = json.loads(str(arrays["identity"]))
+    identity["version"] = "0.1.0"
+    arrays["identity"] = np.asarray(json.dumps(identity, sort_keys=True))
+    out = tmp_path / "run.nc"
+    buffer = io.BytesIO()
+    np.savez(buffer, **arrays)
+    ckpt = write(checkpoint_path(out), buffer.getvalue())
+    with pytest.raises(CheckpointError) as err:
+        run(SMALL, out, QUICK, resume=True)
+    message = str(err.value)
+    assert f"checkpoint {ckpt} was written by ringsim 0.1.0, this is {ringsim.__version__}" in message
+    assert "--force" in message and "another scene" not in message
+
+
 def test_a_damaged_checkpoint_through_the_command_line(tmp_path: Path, good_checkpoint: bytes) -> None:
     out = tmp_path / "run.nc"
     write(checkpoint_path(out), damaged_checkpoints(good_checkpoint)["truncated"])

@@ -609,6 +609,12 @@ def load_checkpoint(path: Path, identity: str) -> tuple[dict[str, Any], dict[str
             f"checkpoint {path} is damaged ({reason}): remove it, or run with --force to start again from the beginning"
         ) from err
     if saved != identity:
+        written_by = _version_of(saved)
+        if written_by != _core.__version__:
+            raise CheckpointError(
+                f"checkpoint {path} was written by ringsim {written_by}, this is {_core.__version__}: a checkpoint "
+                "continues only in the version that wrote it; remove it or run with --force"
+            )
         raise CheckpointError(f"checkpoint {path} belongs to another scene or settings; remove it or run with --force")
     core = {k[5:]: v for k, v in arrays.items() if k.startswith("core/")}
     for key in ("step", "gravity_valid", "gravity_t0", "paper_until", "paper_span"):
@@ -618,6 +624,14 @@ def load_checkpoint(path: Path, identity: str) -> tuple[dict[str, Any], dict[str
     rest = {k: v for k, v in arrays.items() if not k.startswith("core/")}
     rest.setdefault("wall_seconds", np.asarray(0.0))  # absent from checkpoints of earlier versions
     return core, rest, sample_index
+
+
+def _version_of(identity: str) -> str:
+    """The ringsim version in a checkpoint's identity (run_identity), "unknown" if it holds none."""
+    try:
+        return str(json.loads(identity).get("version", "unknown"))
+    except (ValueError, AttributeError):
+        return "unknown"
 
 
 def remove_stale_temporaries(output: Path) -> None:
