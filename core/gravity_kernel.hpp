@@ -346,6 +346,19 @@ void finish_row(GravitySoa<Real>& g, const RowSum<Real>& row, std::size_t i) {
   }
 }
 
+// Calls f with the run's x image as a compile-time constant (std::integral_constant<XImage, ...>).
+template <class F>
+void with_image(std::size_t image, F&& f) {
+  switch (static_cast<XImage>(image)) {
+    case XImage::none:
+      return f(std::integral_constant<XImage, XImage::none>{});
+    case XImage::left:
+      return f(std::integral_constant<XImage, XImage::left>{});
+    default:
+      return f(std::integral_constant<XImage, XImage::any>{});
+  }
+}
+
 // Sums row i against the rows of runs (add_window's triples, ascending) above i: each pair once, from its lower
 // row. Returns the number of pairs examined.
 template <bool WithJerk, class Real>
@@ -356,16 +369,8 @@ std::int64_t sum_row(GravitySoa<Real>& g, const PairConstants<Real>& c, std::siz
     const std::size_t run_begin = std::max(runs[k], i + 1), run_end = runs[k + 1];
     if (run_begin >= run_end) continue;
     examined += static_cast<std::int64_t>(run_end - run_begin);
-    switch (static_cast<XImage>(runs[k + 2])) {
-      case XImage::none:
-        sum_run<WithJerk, XImage::none>(g, c, row, run_begin, run_end);
-        break;
-      case XImage::left:
-        sum_run<WithJerk, XImage::left>(g, c, row, run_begin, run_end);
-        break;
-      default:
-        sum_run<WithJerk, XImage::any>(g, c, row, run_begin, run_end);
-    }
+    with_image(runs[k + 2],
+               [&](auto image) { sum_run<WithJerk, decltype(image)::value>(g, c, row, run_begin, run_end); });
   }
   finish_row<WithJerk>(g, row, i);
   return examined;
@@ -379,33 +384,14 @@ std::int64_t sum_row_pair(GravitySoa<Real>& g, const PairConstants<Real>& c, std
   RowSum<Real> a(g, i), b(g, i + 1);
   std::int64_t examined = 0;
   for (std::size_t k = 0; k < runs.size(); k += 3) {
-    const auto image = static_cast<XImage>(runs[k + 2]);
-    if (runs[k] <= i + 1 && i + 1 < runs[k + 1]) {  // the pair (i, i + 1), row i's alone
-      ++examined;
-      switch (image) {
-        case XImage::none:
-          sum_run<WithJerk, XImage::none>(g, c, a, i + 1, i + 2);
-          break;
-        case XImage::left:
-          sum_run<WithJerk, XImage::left>(g, c, a, i + 1, i + 2);
-          break;
-        default:
-          sum_run<WithJerk, XImage::any>(g, c, a, i + 1, i + 2);
-      }
-    }
     const std::size_t run_begin = std::max(runs[k], i + 2), run_end = runs[k + 1];
-    if (run_begin >= run_end) continue;
-    examined += 2 * static_cast<std::int64_t>(run_end - run_begin);
-    switch (image) {
-      case XImage::none:
-        sum_run_pair<WithJerk, XImage::none>(g, c, a, b, run_begin, run_end);
-        break;
-      case XImage::left:
-        sum_run_pair<WithJerk, XImage::left>(g, c, a, b, run_begin, run_end);
-        break;
-      default:
-        sum_run_pair<WithJerk, XImage::any>(g, c, a, b, run_begin, run_end);
-    }
+    const bool pair_in_run = runs[k] <= i + 1 && i + 1 < runs[k + 1];
+    with_image(runs[k + 2], [&](auto image) {
+      constexpr XImage seen = decltype(image)::value;
+      if (pair_in_run) sum_run<WithJerk, seen>(g, c, a, i + 1, i + 2);  // the pair (i, i + 1), row i's alone
+      if (run_begin < run_end) sum_run_pair<WithJerk, seen>(g, c, a, b, run_begin, run_end);
+    });
+    examined += pair_in_run + (run_begin < run_end ? 2 * static_cast<std::int64_t>(run_end - run_begin) : 0);
   }
   finish_row<WithJerk>(g, a, i);
   finish_row<WithJerk>(g, b, i + 1);

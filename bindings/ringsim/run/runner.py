@@ -117,9 +117,6 @@ class RunError(RuntimeError):
 # Sampling
 
 
-BY_SIZE_SUMS = ("impact_count", "contact_count", "impact_sum_sq", "impact_relative_sum_sq")
-
-
 @dataclass
 class Sampler:
     """Collects the time series and snapshots of one run; everything in it is a function of the states it saw,
@@ -131,12 +128,9 @@ class Sampler:
     size_edges: npt.NDArray[np.float64] | None
     records: dict[str, list[Any]] = dataclasses.field(default_factory=dict)
     snapshots: dict[str, list[Any]] = dataclasses.field(default_factory=dict)
-    # After the discarded start, by size bins (impact_speed_table): the impacts' squared normal and whole relative
-    # speeds summed, the impacts and all contact onsets counted
-    impact_sum_sq: Any = None
-    impact_relative_sum_sq: Any = None
-    impact_count: Any = None
-    contact_count: Any = None
+    # After the discarded start, by size bins (impact_speed_table), summed: "impact_count", "contact_count" (every
+    # onset), "impact_sum_sq" and "impact_relative_sum_sq" (the impacts' squared normal and whole relative speeds)
+    by_size: dict[str, npt.NDArray[np.float64]] = dataclasses.field(default_factory=dict)
     last_impacts: int = 0
     last_contacts: int = 0
     last_time: float = 0.0
@@ -205,21 +199,21 @@ class Sampler:
         """The impacts' counts and squared speeds between size bins, and the counts of all contact onsets."""
         assert self.size_edges is not None
         hit = onsets.impact
-        tables = [
-            diagnostics.impact_speed_table(onsets.i[hit], onsets.j[hit], v[hit], radii, self.size_edges)
-            for v in (onsets.speed, onsets.relative_speed)
-        ]
+        rms, count = diagnostics.impact_speed_table(
+            onsets.i[hit], onsets.j[hit], onsets.speed[hit], radii, self.size_edges
+        )
+        relative, _ = diagnostics.impact_speed_table(
+            onsets.i[hit], onsets.j[hit], onsets.relative_speed[hit], radii, self.size_edges
+        )
         _, contacts = diagnostics.impact_speed_table(onsets.i, onsets.j, onsets.speed, radii, self.size_edges)
-        count = tables[0][1]
-        sum_sq = [np.nan_to_num(rms**2 * count) for rms, _ in tables]
-        if self.impact_count is None:
-            self.impact_count, self.contact_count = count, contacts
-            self.impact_sum_sq, self.impact_relative_sum_sq = sum_sq
-        else:
-            self.impact_count = self.impact_count + count
-            self.contact_count = self.contact_count + contacts
-            self.impact_sum_sq = self.impact_sum_sq + sum_sq[0]
-            self.impact_relative_sum_sq = self.impact_relative_sum_sq + sum_sq[1]
+        added = {
+            "impact_count": count,
+            "contact_count": contacts,
+            "impact_sum_sq": np.nan_to_num(rms**2 * count),
+            "impact_relative_sum_sq": np.nan_to_num(relative**2 * count),
+        }
+        for key, value in added.items():
+            self.by_size[key] = self.by_size.get(key, 0.0) + value
 
     def snapshot(self, sim: Simulation) -> None:
         self.snapshots.setdefault("snapshot_time", []).append(orbits_of(sim))
@@ -232,9 +226,7 @@ class Sampler:
     def to_arrays(self) -> dict[str, npt.NDArray[Any]]:
         out = {f"rec/{k}": np.asarray(v) for k, v in self.records.items()}
         out.update({f"snap/{k}": np.asarray(v) for k, v in self.snapshots.items()})
-        if self.impact_count is not None:
-            for key in BY_SIZE_SUMS:
-                out[key] = getattr(self, key)
+        out.update({f"size/{k}": v for k, v in self.by_size.items()})
         out["last"] = np.array([self.last_impacts, self.last_time, self.last_contacts])
         return out
 
@@ -244,9 +236,8 @@ class Sampler:
                 self.records[key[4:]] = list(value)
             elif key.startswith("snap/"):
                 self.snapshots[key[5:]] = list(value)
-        if "impact_count" in arrays:
-            for key in BY_SIZE_SUMS:
-                setattr(self, key, arrays[key])
+            elif key.startswith("size/"):
+                self.by_size[key[5:]] = value
         last = arrays["last"]
         self.last_impacts, self.last_time, self.last_contacts = int(last[0]), float(last[1]), int(last[2])
 
@@ -467,12 +458,13 @@ def build_dataset(
             {"units": "m", "long_name": "size bin centre (geometric)"},
         )
         data["size_bin_edges"] = ("size_bin_edge", edges, {"units": "m", "long_name": "size bin edges"})
-        if sampler.impact_count is not None:
-            count = sampler.impact_count
+        sums = sampler.by_size
+        if sums:
+            count = sums["impact_count"]
             pair = ("size_bin", "size_bin_other")
             for name, sum_sq in (
-                ("impact_speed_by_size", sampler.impact_sum_sq),
-                ("impact_relative_speed_by_size", sampler.impact_relative_sum_sq),
+                ("impact_speed_by_size", sums["impact_sum_sq"]),
+                ("impact_relative_speed_by_size", sums["impact_relative_sum_sq"]),
             ):
                 with np.errstate(invalid="ignore", divide="ignore"):
                     data[name] = (
@@ -487,7 +479,7 @@ def build_dataset(
             )
             data["contact_count_by_size"] = (
                 pair,
-                sampler.contact_count,
+                sums["contact_count"],
                 {
                     "units": "1",
                     "long_name": "contact onsets (re-contacts too) between size bins after the discarded start",
