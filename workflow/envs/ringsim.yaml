@@ -21,3 +21,4 @@ dependencies:
   - jsonschema >=4.18
   - pandas >=2.0
   - matplotlib-base >=3.7
+  - jinja2 >=3.1            # the report's and tables' HTML templates (reports/templates/)

@@ -16,7 +16,7 @@ rule report:
             workflow.source_path(f"../../reports/captions/{item}.md")
             for item in TABLES + FIGURES + ["accuracy_cost", "onset_fraction", "movie"]
         ],
-        template=workflow.source_path("../../reports/template.html"),
+        templates=[workflow.source_path(f"../../reports/templates/{name}") for name in ("report.html", "items.html")],
         fidelity=[workflow.source_path(f"../../reports/table2/{name}") for name in FIDELITY_SUMMARIES],
         onset_figure="results/figures/onset_fraction.png",
         reference_table2=workflow.source_path("../../reports/reference/table2.csv"),

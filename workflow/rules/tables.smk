@@ -10,6 +10,7 @@ rule table:
             workflow.source_path(f"../../reports/reference/{name}")
             for name in ("table1.csv", "table2.csv", "table3.csv", "text_values.yaml")
         ],
+        templates=[workflow.source_path("../../reports/templates/tables.html")],
     output:
         csv="results/tables/{table}.csv",
         html="results/tables/{table}.html",

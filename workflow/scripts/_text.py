@@ -1,11 +1,13 @@
 """The text helpers the tables, figures and report share: numbers as they print them, HTML escaping, label
-matching, and the folders (captions, the paper's tables) that Snakemake's source cache may leave without files."""
+matching, the folders (captions, the paper's tables, the templates) that Snakemake's source cache may leave without
+files, and the Jinja2 environment of the HTML templates (reports/templates/), with these helpers as its filters."""
 
 from __future__ import annotations
 
 import csv
 import html
 import math
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -13,6 +15,7 @@ from typing import Any
 MINUS = "\u2212"
 PAPER_SHORT = "Karjalainen &amp; Salo (2004)"
 NOT_MEASURED = '<span class="na">–</span>'
+REPORTS = Path(__file__).resolve().parents[2] / "reports"
 
 
 def finite(x: Any) -> bool:
@@ -86,6 +89,33 @@ def pm(mean: Any, sem: Any) -> str:
     return f"{float(mean):.{decimals}f} ± {sem:.{decimals}f}"
 
 
+def percent(value: Any, error: Any) -> str:
+    """'+1.2 % ± 0.8 %' for relative values, '0' for the reference itself, '–' where not measured."""
+    if not (finite(value) and finite(error)):
+        return NOT_MEASURED
+    if value == 0.0 and error == 0.0:
+        return "0"
+    return f"{100.0 * value:+.1f} % ± {100.0 * error:.1f} %".replace("-", MINUS)
+
+
+def thousands(x: Any) -> str:
+    """An integer with thousands separators; '–' for what is not one."""
+    try:
+        return f"{int(x):,}"
+    except (TypeError, ValueError):
+        return "–"
+
+
+def untagged(text: str) -> str:
+    """HTML without its tags (an image's alt text from its heading)."""
+    return re.sub("<[^>]+>", "", text)
+
+
+def number(value: Any) -> str:
+    """A value as a configuration writes it: floats in %g."""
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
 def same_label(a: Any, b: Any) -> bool:
     """Value labels match as printed, or as numbers ('0.10' is '0.1')."""
     if str(a).strip() == str(b).strip():
@@ -105,3 +135,35 @@ def first_existing(candidates: Sequence[str | Path], probe: str, what: str) -> P
 def read_csv(path: str | Path) -> list[dict[str, str]]:
     with Path(path).open(encoding="utf-8", newline="") as f:
         return list(csv.DictReader(f))
+
+
+def templates(folders: Sequence[str | Path], probe: str) -> Any:
+    """The templates of the first folder holding `probe` (reports/templates/ last): no autoescaping, since the
+    data hold HTML (sub- and superscripts) and `esc` marks what is text; an undefined name is an error."""
+    import jinja2
+
+    folder = first_existing([*folders, REPORTS / "templates"], probe, "templates")
+    env = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(folder),
+        autoescape=False,
+        undefined=jinja2.StrictUndefined,
+        trim_blocks=True,
+        lstrip_blocks=True,
+        keep_trailing_newline=True,
+    )
+    env.filters.update(
+        esc=esc,
+        sig=sig,
+        sci=sci,
+        signed=signed,
+        km=fmt_km,
+        signed_km=fmt_signed_km,
+        pm=pm,
+        percent=percent,
+        thousands=thousands,
+        untagged=untagged,
+        number=number,
+    )
+    env.tests["finite"] = finite
+    env.globals.update(paper_short=PAPER_SHORT, not_measured=NOT_MEASURED, minus=MINUS)
+    return env

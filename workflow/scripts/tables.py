@@ -15,6 +15,7 @@ Outside Snakemake (a table reads the experiments ringsim.survey.plan.TABLE_EXPER
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
@@ -25,20 +26,7 @@ _sm = globals().get("snakemake")
 sys.path.insert(0, str(_sm.scriptdir) if _sm is not None else str(Path(__file__).resolve().parent))
 
 from _script import REPO, logged  # noqa: E402
-from _text import (  # noqa: E402
-    MINUS,
-    PAPER_SHORT,
-    esc,
-    finite,
-    first_existing,
-    fmt_km,
-    fmt_signed_km,
-    num,
-    pm,
-    read_csv,
-    same_label,
-    sig,
-)
+from _text import esc, finite, first_existing, fmt_km, num, read_csv, same_label, sig, templates  # noqa: E402
 
 from ringsim._core import IMPACT_CAPTURE_GAP, G  # noqa: E402
 from ringsim.survey.plan import SIZE_DISTRIBUTION_VALUE, TABLE_EXPERIMENTS  # noqa: E402
@@ -110,26 +98,13 @@ def experiment_grid(ds: Any) -> tuple[float, float]:
     return (float(a.min()), float(a.max())) if a.size else (math.nan, math.nan)
 
 
-def seeds_text(lo: Any, hi: Any) -> str:
-    if not finite(lo):
-        return "–"
-    return f"{int(lo)}" if int(lo) == int(hi) else f"{int(lo)}–{int(hi)}"
-
-
-def survey_caption(survey: Mapping[str, Any]) -> str:
-    text = f'<span class="survey">{esc(survey["label"])}</span>'
-    if survey.get("reduced"):
-        text += f' <span class="reduced">(reduced: {esc(survey["reduced"])})</span>'
-    return text
-
-
 def rests_on(analyses: Mapping[str, Any], extra: str = "") -> tuple[str, dict[str, Any]]:
     """'Rests on N runs (...), S seeds per point, X CPU-hours' from the analyses' attributes."""
     runs = {name: int(ds.attrs.get("n_runs", 0)) for name, ds in analyses.items()}
     hours = sum(float(ds.attrs.get("cpu_hours", 0.0)) for ds in analyses.values())
     seeds = [ds["n_seeds"].values for ds in analyses.values()]
-    flat = [float(s) for arr in seeds for s in arr.ravel() if finite(s) and s > 0]
-    per = seeds_text(min(flat), max(flat)) if flat else "–"
+    flat = [int(s) for arr in seeds for s in arr.ravel() if finite(s) and s > 0]
+    per = "–" if not flat else f"{min(flat)}" if min(flat) == max(flat) else f"{min(flat)}–{max(flat)}"
     parts = ", ".join(f"{name} {n}" for name, n in runs.items())
     text = f"Rests on {sum(runs.values())} runs ({parts}), {per} seeds per point, {sig(hours)} CPU-hours{extra}."
     return text, {"n_runs": sum(runs.values()), "cpu_hours": hours}
@@ -185,26 +160,28 @@ def distance_rows(analyses: Mapping[str, Any], reference: Sequence[Mapping[str, 
     return rows
 
 
-def _interval(lo: float, hi: float, a_max: float) -> str:
-    if not finite(lo) and not finite(hi):
-        return f"[&gt; {fmt_km(a_max)}]"
+def groups(
+    analyses: Mapping[str, Any], rows: Sequence[Mapping[str, Any]], note: Callable[[str, Any], str]
+) -> list[Any]:
+    """The tables' row groups, one per experiment: its parameter as the paper prints it, a note, its rows (each
+    with its value's HTML beside the CSV's columns)."""
+    out = []
+    for experiment, ds in analyses.items():
+        dim = ds.attrs.get("dim", "")
+        group = [
+            {**r, "value_html": value_html(ds, r["value"]), "standard_row": (experiment, r["value"]) in PAPER_ROW}
+            for r in rows
+            if r["experiment"] == experiment
+        ]
+        label = PARAMETER_HTML.get(dim, esc(dim or experiment))
+        out.append({"label": label, "note": f"experiment {esc(experiment)}{note(experiment, ds)}", "rows": group})
+    return out
 
-    def bound(x: float) -> str:
-        return fmt_km(x) if finite(x) else f"&gt; {fmt_km(a_max)}"
 
-    return f"[{bound(lo)}, {bound(hi)}]"
-
-
-def distance_html(
-    table: str,
-    rows: Sequence[Mapping[str, Any]],
-    analyses: Mapping[str, Any],
-    reference: Sequence[Mapping[str, str]],
-    survey: Mapping[str, Any],
-    bootstrap: Mapping[str, Any],
-) -> str:
-    rest, _ = rests_on(analyses)
-    conf = float(bootstrap.get("confidence", 0.68))
+def distance_context(
+    analyses: Mapping[str, Any], reference: Sequence[Mapping[str, str]], rows: Sequence[Mapping[str, Any]]
+) -> dict[str, Any]:
+    """Tables 1 and 2: the row groups and the paper's rows this survey has no value for."""
     missing = []
     for experiment, ds in analyses.items():
         ours = [str(v) for v in ds["value"].values]
@@ -215,65 +192,14 @@ def distance_html(
         ]
         if absent:
             missing.append(f"{PARAMETER_HTML.get(ds.attrs.get('dim', ''), esc(experiment))} {', '.join(absent)}")
-    number = table[-1]
-    caption = [
-        f"<strong>Table {number}.</strong> {TITLES[table]}. {survey_caption(survey)}.",
-        "Ours: a run accretes when a clump survives at least 2 orbits after the discarded start (method 1); "
-        "<em>accretion begins</em> = the smallest distance where at least one seed accretes, <em>continuous "
-        "accretion</em> = the smallest distance from which every seed, there and farther out, accretes; "
-        f"in brackets the {conf:.0%} bootstrap interval over seeds ({int(bootstrap.get('samples', 0))} resamples; "
-        "&gt; a = the bound lies beyond the outermost distance a of the grid). r<sub>p</sub> for identical "
-        "particles (m<sub>1</sub>/m<sub>2</sub> = 1) at that distance.",
-        f"Paper: {PAPER_SHORT}, Table {number} (20 seeds of 50 orbits every 1000 km, visual detection).",
-    ]
-    if missing:
-        caption.append("Paper rows not in this survey: " + "; ".join(missing) + ".")
-    caption.append(esc(rest))
-    out = [f'<table class="ringsim-table distances" id="{table}-data">', f"<caption>{' '.join(caption)}</caption>"]
-    out.append(
-        '<thead><tr><th rowspan="2">Value</th><th colspan="4">Accretion begins</th>'
-        '<th colspan="4">Continuous accretion</th><th rowspan="2">Seeds per distance</th>'
-        '<th rowspan="2">Runs</th><th rowspan="2">CPU-hours</th></tr><tr>'
-        + "<th>ours [km]</th><th>r<sub>p</sub></th><th>paper [km] (r<sub>p</sub>)</th><th>ours − paper [km]</th>" * 2
-        + "</tr></thead>"
-    )
-    for experiment, ds in analyses.items():
-        group = [r for r in rows if r["experiment"] == experiment]
+
+    def note(experiment: str, ds: Any) -> str:
         a_min, a_max = experiment_grid(ds)
         figure = next((r["figure"] for r in reference if r["experiment"] == experiment and r.get("figure")), "")
-        label = PARAMETER_HTML.get(ds.attrs.get("dim", ""), esc(ds.attrs.get("dim", experiment)))
         where = f"{fmt_km(a_min)}–{fmt_km(a_max)} km" if finite(a_min) else "no runs"
-        note = f"experiment {esc(experiment)}, distances {where}" + (f"; paper: {esc(figure)}" if figure else "")
-        out.append(f'<tbody><tr class="group"><th colspan="12">{label} <span class="note">({note})</span></th></tr>')
-        for r in group:
-            cells = [f'<td class="label">{value_html(ds, r["value"])}</td>']
-            for kind in ("begins", "continuous"):
-                km = r[f"{kind}_km_ours"]
-                interval = _interval(r[f"{kind}_lo_km_ours"], r[f"{kind}_hi_km_ours"], r["a_km_max"])
-                found = fmt_km(km) if finite(km) else "<em>none within the grid</em>"
-                cells.append(f'<td class="num">{found}<br><small>{interval}</small></td>')
-                rp = sig(r[f"{kind}_r_p_ours"]) if finite(km) else ""
-                if finite(r[f"{kind}_r_p_extreme_ours"]):
-                    rp += f"<br><small>{sig(r[f'{kind}_r_p_extreme_ours'])} extreme mass ratio</small>"
-                cells.append(f'<td class="num">{rp}</td>')
-                if finite(r[f"{kind}_km_paper"]):
-                    paper = f"{fmt_km(r[f'{kind}_km_paper'])} ({r[f'{kind}_r_p_paper']:.3f})"
-                    if finite(r[f"{kind}_r_p_mu1000_paper"]):
-                        mu = r[f"{kind}_r_p_mu1000_paper"]
-                        paper += f"<br><small>({mu:.3f} at m<sub>1</sub>/m<sub>2</sub> = 1000)</small>"
-                    if (r["experiment"], r["value"]) in PAPER_ROW:
-                        paper += "<br><small>the paper's standard case</small>"
-                else:
-                    paper = '<span class="na">not in the paper</span>' if kind == "begins" else ""
-                cells.append(f'<td class="num">{paper}</td>')
-                cells.append(f'<td class="num">{fmt_signed_km(r[f"{kind}_km_diff"])}</td>')
-            cells.append(f'<td class="num">{seeds_text(r["n_seeds_min"], r["n_seeds_max"])}</td>')
-            cells.append(f'<td class="num">{r["n_runs"]}</td>')
-            cells.append(f'<td class="num">{sig(r["cpu_hours"])}</td>')
-            out.append("<tr>" + "".join(cells) + "</tr>")
-        out.append("</tbody>")
-    out.append("</table>")
-    return "\n".join(out) + "\n"
+        return f", distances {where}" + (f"; paper: {esc(figure)}" if figure else "")
+
+    return {"groups": groups(analyses, rows, note), "missing": missing, "rests": rests_on(analyses)[0]}
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -342,74 +268,17 @@ def steady_rows(
     return rows
 
 
-def steady_html(
-    rows: Sequence[Mapping[str, Any]], analyses: Mapping[str, Any], survey: Mapping[str, Any], a_km: float
-) -> str:
+def steady_context(rows: Sequence[Mapping[str, Any]], analyses: Mapping[str, Any], a_km: float) -> dict[str, Any]:
+    """Table 3: the row groups and the distances the rows come from."""
     used = sorted({int(r["a_km"]) for r in rows})
     point_runs = sum(int(r["n_seeds"]) for r in rows)
     point_hours = sum(float(r["cpu_hours"]) for r in rows if finite(r["cpu_hours"]))
-    rest, _ = rests_on(
-        analyses,
-        f"; the rows use {point_runs} of these runs ({sig(point_hours)} CPU-hours), at "
-        + ", ".join(f"{a:,} km" for a in used),
-    )
+    at = ", ".join(f"{a:,} km" for a in used)
+    rest, _ = rests_on(analyses, f"; the rows use {point_runs} of these runs ({sig(point_hours)} CPU-hours), at {at}")
     where = ", ".join(f"{a:,}" for a in used)
-    caption = [
-        f"<strong>Table 3.</strong> {TITLES['table3']}, at a = {where} km. {survey_caption(survey)}.",
-        "Seed means ± standard error over seeds of the quantities after the discarded start: c<sub>total</sub> "
-        "the 3-D velocity dispersion, c<sub>local</sub> the local one (10 nearest neighbours), v<sub>esc</sub> the "
-        "escape speed of a particle pair (error of the ratio propagated from c<sub>local</sub> and "
-        "v<sub>esc</sub>), Q Toomre's parameter (eq. 23, from c<sub>total</sub>), L/λ<sub>cr</sub> the box width "
-        "over the critical wavelength, impacts per particle per orbit (one per approach of a pair, as in Table 4).",
-        f"Paper: {PAPER_SHORT}, Table 3, at a = {PAPER_A_KM:,} km; our copy of the paper holds out every column but "
-        "L/λ<sub>cr</sub>, so only that one is compared.",
-    ]
-    if any(a != PAPER_A_KM for a in used):
-        caption.append(
-            f"The survey's steady-state distance is {int(a_km):,} km"
-            + (f" (the nearest run: {where} km)" if any(a != a_km for a in used) else "")
-            + f"; L/λ<sub>cr</sub> falls as a<sup>−3</sup> at a fixed box, so it is compared at another distance "
-            f"than the paper's {PAPER_A_KM:,} km."
-        )
-    caption.append(esc(rest))
-    out = ['<table class="ringsim-table steady" id="table3-data">', f"<caption>{' '.join(caption)}</caption>"]
-    out.append(
-        '<thead><tr><th rowspan="2">Value</th><th rowspan="2">c<sub>total</sub> [cm s<sup>−1</sup>]</th>'
-        '<th rowspan="2">c<sub>local</sub> [cm s<sup>−1</sup>]</th><th rowspan="2">c<sub>local</sub>/'
-        'v<sub>esc</sub></th><th rowspan="2">Q</th><th colspan="3">L/λ<sub>cr</sub></th>'
-        '<th rowspan="2">Impacts/orbit</th><th rowspan="2">Seeds</th></tr>'
-        "<tr><th>ours</th><th>paper</th><th>ours − paper</th></tr></thead>"
-    )
-    for experiment, ds in analyses.items():
-        label = PARAMETER_HTML.get(ds.attrs.get("dim", ""), esc(ds.attrs.get("dim", experiment)))
-        out.append(
-            f'<tbody><tr class="group"><th colspan="10">{label} <span class="note">(experiment '
-            f"{esc(experiment)})</span></th></tr>"
-        )
-        for r in (r for r in rows if r["experiment"] == experiment):
-            diff = r["L_over_lambda_cr_diff"]
-            cells = [
-                f'<td class="label">{value_html(ds, r["value"])}</td>',
-                f'<td class="num">{pm(r["c_total_cm_s"], r["c_total_sem_cm_s"])}</td>',
-                f'<td class="num">{pm(r["c_local_cm_s"], r["c_local_sem_cm_s"])}</td>',
-                f'<td class="num">{pm(r["c_local_over_v_esc"], r["c_local_over_v_esc_sem"])}</td>',
-                f'<td class="num">{pm(r["toomre_q"], r["toomre_q_sem"])}</td>',
-                f'<td class="num">{pm(r["L_over_lambda_cr_ours"], r["L_over_lambda_cr_sem"])}</td>',
-                '<td class="num">'
-                + (
-                    f"{r['L_over_lambda_cr_paper']:.2f}"
-                    if finite(r["L_over_lambda_cr_paper"])
-                    else '<span class="na">not in the paper</span>'
-                )
-                + "</td>",
-                f'<td class="num">{(MINUS if diff < 0 else "+") + f"{abs(diff):.2f}" if finite(diff) else ""}</td>',
-                f'<td class="num">{pm(r["impacts_per_orbit"], r["impacts_per_orbit_sem"])}</td>',
-                f'<td class="num">{r["n_seeds"]}</td>',
-            ]
-            out.append("<tr>" + "".join(cells) + "</tr>")
-        out.append("</tbody>")
-    out.append("</table>")
-    return "\n".join(out) + "\n"
+    return {"groups": groups(analyses, rows, lambda e, ds: ""), "used": used, "where": where, "a_km": a_km} | {
+        "rests": rest
+    }
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -488,9 +357,9 @@ def sizes_rows(dataset: Any, analysis: Any, a_km: float, value: str = SIZE_DISTR
     return rows
 
 
-def sizes_html(rows: Sequence[Mapping[str, Any]], analysis: Any, dataset: Any, survey: Mapping[str, Any]) -> str:
-    at = rows[0]["a_km"]
-    seeds = rows[0]["n_seeds"]
+def sizes_context(rows: Sequence[Mapping[str, Any]], analysis: Any, dataset: Any) -> dict[str, Any]:
+    """Table 4: the size distribution's law and what the rows rest on."""
+    at, seeds = rows[0]["a_km"], rows[0]["n_seeds"]
     rest, _ = rests_on({"sizes": analysis}, f"; the rows use the {seeds} power-law runs at {at:,} km")
     coords = {
         k: str(dataset[f"value_sizes_{k}"].sel(value=SIZE_DISTRIBUTION_VALUE).item())
@@ -502,50 +371,7 @@ def sizes_html(rows: Sequence[Mapping[str, Any]], analysis: Any, dataset: Any, s
         if len(coords) == 3
         else "the power-law size distribution"
     )
-    centres = ", ".join(sig(r["size_bin_centre_m"]) for r in rows if r["kind"] == "size bin")
-    caption = [
-        f"<strong>Table 4.</strong> {TITLES['table4']} ({law}) at a = {at:,} km. {survey_caption(survey)}.",
-        f"Particles in {sum(r['kind'] == 'size bin' for r in rows)} logarithmic size bins (centres {centres} m); "
-        "seed means ± standard error over seeds after the discarded start. ⟨r⟩ mean radius and N particles per "
-        "bin; c<sub>total</sub> and c<sub>local</sub> velocity dispersions of the bin's particles; v<sub>imp</sub> "
-        "rms relative speed |v<sub>1</sub> − v<sub>2</sub>| at the impacts between the two bins (not only its "
-        "normal part: the pair's energy, as in the escape criterion); v<sub>esc</sub> = (2G(m<sub>1</sub>+"
-        "m<sub>2</sub>)/(r<sub>1</sub>+r<sub>2</sub>))<sup>1/2</sup> of the bins' mean particles; impacts per orbit "
-        "per particle of the first bin with particles of the second, an impact being one approach of the pair (a "
-        "pair that parts with negative Hill energy and touches again within "
-        f"{IMPACT_CAPTURE_GAP:g} of the smaller radius makes no new impact: docs/model.md); contacts per orbit "
-        "the same for every contact onset, re-contacts within an impact included.",
-        f"Paper: {PAPER_SHORT}, Table 4 (at {PAPER_A_KM:,} km, sizes 0.5–5 m): its values are held out of our copy of "
-        "the paper as an independent check of the simulator, so nothing is compared here.",
-        esc(rest),
-    ]
-    out = ['<table class="ringsim-table sizes" id="table4-data">', f"<caption>{' '.join(caption)}</caption>"]
-    out.append(
-        "<thead><tr><th>Size bin</th><th>⟨r⟩ [m]</th><th>N</th><th>c<sub>total</sub> [cm s<sup>−1</sup>]</th>"
-        "<th>c<sub>local</sub> [cm s<sup>−1</sup>]</th><th></th></tr></thead><tbody>"
-    )
-    for r in (r for r in rows if r["kind"] == "size bin"):
-        out.append(
-            f'<tr><td class="label">{esc(r["row"].capitalize())}</td><td class="num">'
-            f'{pm(r["r_mean_m"], r["r_mean_sem_m"])}</td><td class="num">{pm(r["n_particles"], r["n_particles_sem"])}'
-            f'</td><td class="num">{pm(r["c_total_cm_s"], r["c_total_sem_cm_s"])}</td><td class="num">'
-            f"{pm(r['c_local_cm_s'], r['c_local_sem_cm_s'])}</td><td></td></tr>"
-        )
-    out.append(
-        '</tbody><tbody><tr class="subhead"><th>Pair</th><th>v<sub>imp</sub> [cm s<sup>−1</sup>]</th>'
-        "<th>v<sub>esc</sub> [cm s<sup>−1</sup>]</th><th>v<sub>imp</sub>/v<sub>esc</sub></th>"
-        "<th>Impacts/orbit</th><th>Contacts/orbit</th></tr>"
-    )
-    for r in (r for r in rows if r["kind"] == "pair"):
-        out.append(
-            f'<tr><td class="label">{esc(r["row"].capitalize())}</td><td class="num">'
-            f'{pm(r["v_imp_cm_s"], r["v_imp_sem_cm_s"])}</td><td class="num">{pm(r["v_esc_cm_s"], r["v_esc_sem_cm_s"])}'
-            f'</td><td class="num">{pm(r["v_imp_over_v_esc"], r["v_imp_over_v_esc_sem"])}</td><td class="num">'
-            f'{pm(r["impacts_per_orbit"], r["impacts_per_orbit_sem"])}</td><td class="num">'
-            f"{pm(r['contacts_per_orbit'], r['contacts_per_orbit_sem'])}</td></tr>"
-        )
-    out.append("</tbody></table>")
-    return "\n".join(out) + "\n"
+    return {"law": law, "rests": rest, "capture_gap": IMPACT_CAPTURE_GAP}
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -561,6 +387,7 @@ def write_table(
     csv_out: str,
     html_out: str,
     log: str | None,
+    template_dirs: Sequence[str] = (),
 ) -> None:
     import pandas as pd
     import xarray as xr
@@ -583,38 +410,37 @@ def write_table(
         logger.info(
             "%s from %s (%s), the paper's values from %s", table, ", ".join(analyses), info["label"], reference_dir
         )
-        renderer: Callable[[], str]
+        context: dict[str, Any]
         if table in ("table1", "table2"):
             reference = read_csv(reference_dir / f"{table}.csv")
             rows = distance_rows(analyses, reference)
             bootstrap = json.loads(first.attrs.get("bootstrap_json", "{}")) or info.get("bootstrap", {})
-
-            def renderer() -> str:
-                return distance_html(table, rows, analyses, reference, info, bootstrap)
-
+            context = distance_context(analyses, reference, rows)
+            context |= {
+                "confidence": float(bootstrap.get("confidence", 0.68)),
+                "samples": int(bootstrap.get("samples", 0)),
+            }
         elif table == "table3":
-            reference = read_csv(reference_dir / "table3.csv")
-            rows = steady_rows(analyses, reference, steady_a)
-
-            def renderer() -> str:
-                return steady_html(rows, analyses, info, steady_a)
-
+            rows = steady_rows(analyses, read_csv(reference_dir / "table3.csv"), steady_a)
+            context = steady_context(rows, analyses, steady_a)
         else:
             if len(dataset_paths) != 1 or "sizes" not in analyses:
                 raise ValueError("table4 needs the sizes analysis and the sizes dataset")
             with xr.open_dataset(dataset_paths[0]) as ds:
                 dataset = ds.load()
             rows = sizes_rows(dataset, analyses["sizes"], steady_a)
-
-            def renderer() -> str:
-                return sizes_html(rows, analyses["sizes"], dataset, info)
-
+            context = sizes_context(rows, analyses["sizes"], dataset)
+        html = (
+            templates(template_dirs, "tables.html")
+            .get_template("tables.html")
+            .render(table=table, title=TITLES[table], survey=info, rows=rows, paper_a_km=PAPER_A_KM, **context)
+        )
         frame = pd.DataFrame(rows)
         frame.insert(0, "survey", info["label"])
         Path(csv_out).parent.mkdir(parents=True, exist_ok=True)
         frame.to_csv(csv_out, index=False, float_format="%.6g")
         Path(html_out).parent.mkdir(parents=True, exist_ok=True)
-        Path(html_out).write_text(renderer(), encoding="utf-8")
+        Path(html_out).write_text(html, encoding="utf-8")
         logger.info("wrote %s (%d rows) and %s", csv_out, len(frame), html_out)
 
 
@@ -630,6 +456,7 @@ def main() -> None:
             sm.output.csv,
             sm.output.html,
             sm.log[0],
+            [os.path.dirname(sm.input.templates[0])],
         )
         return
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
