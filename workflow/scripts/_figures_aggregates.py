@@ -14,11 +14,9 @@ from _figures_common import (
     axis_label,
     colour_map,
     errorbar,
-    finish,
     finite,
     fmt_km,
     labels_of,
-    missing,
     new_figure,
     note,
     unit_text,
@@ -118,12 +116,9 @@ def fig12(inp: Inputs) -> None:
         ax.set_visible(False)
     ax_b = sub_b.subplots(1, 1)
     _fig12b(ax_b, inp, ds)
-    finish(
+    inp.finish(
         fig,
-        inp.output,
         title,
-        inp.survey,
-        inp.all_datasets(),
         extra="ellipse: homogeneous ellipsoid with the clump's second moments (run variables aggregate_a, "
         "aggregate_b_over_a, aggregate_long_axis_angle_deg at the snapshot's sample)",
     )
@@ -245,10 +240,7 @@ def fig13(inp: Inputs) -> None:
     title = "Fig. 13: constant against linear gravity during ΔT"
     var = "ts_aggregate_spin_z_over_omega"
     if ds is None or var not in ds:
-        for ax in axes[0]:
-            missing(ax, "gravity_method")
-        finish(fig, inp.output, title, inp.survey, inp.all_datasets())
-        return
+        return inp.absent(fig, axes[0], "gravity_method", title)
     t = np.asarray(ds["time"].values, dtype=np.float64)
     labels = labels_of(ds)
     colours = colour_map(labels)
@@ -305,11 +297,8 @@ def fig13(inp: Inputs) -> None:
         inset.legend(fontsize=7, loc="best", framealpha=0.8)
     else:
         note(inset, "no linear-expansion run with an aggregate in this survey")
-    finish(
+    inp.finish(
         fig,
-        inp.output,
         title,
-        inp.survey,
-        inp.all_datasets(),
         extra="time series of the largest clump's omega_z/Omega (NaN while no clump exists)",
     )

@@ -521,3 +521,13 @@ class Inputs:
 
     def all_datasets(self) -> list[Any]:
         return list(self.datasets.values()) or list(self.analyses.values())
+
+    def finish(self, fig: Figure, title: str, **kw: Any) -> None:
+        """The figure's footer and PNG (`finish`), resting on every dataset given."""
+        finish(fig, self.output, title, self.survey, self.all_datasets(), **kw)
+
+    def absent(self, fig: Figure, axes: Iterable[Axes], experiment: str, title: str) -> None:
+        """A figure of an experiment the survey does not run: every panel says so."""
+        for ax in axes:
+            missing(ax, experiment)
+        self.finish(fig, title)

@@ -16,7 +16,6 @@ from _figures_common import (
     axis_label,
     colour_map,
     errorbar,
-    finish,
     finite,
     fmt_km,
     include_paper_range,
@@ -127,10 +126,7 @@ def fig03(inp: Inputs) -> None:
     fig, axes = new_figure(1, 3, 14.0, 4.9)
     ax1, ax2, ax3 = axes[0]
     if an is None:
-        for ax in axes[0]:
-            missing(ax, "standard")
-        finish(fig, inp.output, "Fig. 3: methods of detecting accretion", inp.survey, inp.all_datasets())
-        return
+        return inp.absent(fig, axes[0], "standard", "Fig. 3: methods of detecting accretion")
     a = np.asarray(an["a_km"].values, dtype=np.float64)
     row = an.isel(value=0)
     dodge = 0.006 * (a.max() - a.min() if a.size > 1 else 10000.0)  # the two series side by side
@@ -190,14 +186,7 @@ def fig03(inp: Inputs) -> None:
         ax.legend(fontsize=7, loc="best", framealpha=0.8)
     seeds = finite(an["n_seeds"].values) if "n_seeds" in an else np.zeros(0)
     n = int(seeds.max()) if seeds.size else 0
-    finish(
-        fig,
-        inp.output,
-        "Fig. 3: methods of detecting accretion, standard case",
-        inp.survey,
-        inp.all_datasets(),
-        extra=f"{n} seeds per distance",
-    )
+    inp.finish(fig, "Fig. 3: methods of detecting accretion, standard case", extra=f"{n} seeds per distance")
 
 
 def _nearest(values: Any, target: float) -> int:
@@ -227,10 +216,7 @@ def fig04(inp: Inputs) -> None:
     fig, axes = new_figure(1, 2, 12.0, 5.0)
     left, right = axes[0]
     if ds is None or "mean_renyi" not in ds:
-        for ax in axes[0]:
-            missing(ax, "standard")
-        finish(fig, inp.output, "Fig. 4: Renyi grid and exponent", inp.survey, inp.all_datasets())
-        return
+        return inp.absent(fig, axes[0], "standard", "Fig. 4: Renyi grid and exponent")
     q_paper = inp.ref.number("fig3_q") or 5.0
     m_paper = inp.ref.number("fig3_m") or 10.0
     mr = ds["mean_renyi"].isel(value=0)
@@ -289,12 +275,9 @@ def fig04(inp: Inputs) -> None:
     if an is not None:
         rp_axis(left, an)
         rp_axis(right, an)
-    finish(
+    inp.finish(
         fig,
-        inp.output,
         "Fig. 4: Renyi entropy against the grid and the exponent, standard case",
-        inp.survey,
-        inp.all_datasets(),
         extra="seed means of H_q after the discarded start",
     )
 
@@ -308,10 +291,7 @@ def fig06(inp: Inputs) -> None:
     fig, axes = new_figure(1, 2, 12.0, 5.0, sharey=True, sharex=True)
     title = "Fig. 6: accuracy of the r_p scaling (internal density)"
     if an is None:
-        for ax in axes[0]:
-            missing(ax, "density")
-        finish(fig, inp.output, title, inp.survey, inp.all_datasets())
-        return
+        return inp.absent(fig, axes[0], "density", title)
     groups: dict[str, list[tuple[str, str]]] = {}
     for label in labels_of(an):
         rho, _, eps = label.partition("_")
@@ -360,12 +340,9 @@ def fig06(inp: Inputs) -> None:
             ax.legend(fontsize=7.5, loc="best", framealpha=0.8)
     axes[0][0].set_ylabel(axis_label("mean_H_q", an["mean_H_q"].attrs))
     axes[0][0].margins(y=0.15)
-    finish(
+    inp.finish(
         fig,
-        inp.output,
         title,
-        inp.survey,
-        inp.all_datasets(),
         extra="numbers beside the points: distance a in 10^3 km; r_p decreases outward (axis reversed)",
     )
 
@@ -386,12 +363,9 @@ def _value_figure(inp: Inputs, title: str, panels: list[tuple[str, str, str, boo
     extra = "error bars: standard error over seeds (H_q), Wilson 68% interval (fractions of runs)"
     if not any(o for _, o in shown):
         extra += "; ours: no accretion distance within the distances run (no seed accreted)"
-    finish(
+    inp.finish(
         fig,
-        inp.output,
         title,
-        inp.survey,
-        inp.all_datasets(),
         extra=extra,
         handles=marks_handles(inp, sorted({p[0] for p in panels}), shown),
         handles_title=MARKS_TITLE,
@@ -536,10 +510,7 @@ def fig11(inp: Inputs) -> None:
         r"(b) accretion frequency per impact frequency $\langle 1/N_{acc}\rangle$ (eq. 33)", fontsize=9, loc="left"
     )
     if an is None:
-        for ax in axes[0]:
-            missing(ax, "optical_depth")
-        finish(fig, inp.output, title, inp.survey, inp.all_datasets())
-        return
+        return inp.absent(fig, axes[0], "optical_depth", title)
     time_units = unit_text({"units": "1", "long_name": "orbital periods"})
     _log_panel(
         left,
@@ -549,11 +520,4 @@ def fig11(inp: Inputs) -> None:
         f"accretion timescale $1/\\omega_{{acc}}$ [{time_units}]",
     )
     _log_panel(right, an, "omega_acc_over_coll", None, "impacts per particle before accretion [dimensionless]")
-    finish(
-        fig,
-        inp.output,
-        title,
-        inp.survey,
-        inp.all_datasets(),
-        extra="a run without an aggregate counts as 1/T_acc = 0; means over seeds",
-    )
+    inp.finish(fig, title, extra="a run without an aggregate counts as 1/T_acc = 0; means over seeds")

@@ -16,7 +16,6 @@ from _figures_common import (
     FloatArray,
     Inputs,
     axis_label,
-    finish,
     fmt_km,
     new_figure,
     note,
@@ -220,7 +219,7 @@ def fig01(inp: Inputs) -> None:
     title = "Fig. 1: the calculation cell, its shear-periodic replicas, a clump and the gravity region"
     if not runs:
         note(ax, "no run file with snapshots given: nothing to draw")
-        finish(fig, inp.output, title, inp.survey, inp.all_datasets())
+        inp.finish(fig, title)
         return
     run = max(runs, key=lambda r: r.a_km)
     s, members, unwrapped, straddles = _choose_snapshot(run)
@@ -417,7 +416,7 @@ def fig01(inp: Inputs) -> None:
             Line2D([], [], color="k", ls=":", label="its parts copied into the cell"),
         ]
     ax.legend(handles=handles, loc="lower right", fontsize=7.5, framealpha=0.9)
-    finish(fig, inp.output, title, inp.survey, inp.all_datasets(), extra=f"particles to scale; run file {run.path}")
+    inp.finish(fig, title, extra=f"particles to scale; run file {run.path}")
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -476,7 +475,7 @@ def fig02(inp: Inputs) -> None:
     if runs:
         r0 = runs[0]
         extra += f"; here N = {r0.ds.sizes['particle']}, L = {r0.L:.1f} m"
-    finish(fig, inp.output, title, inp.survey, inp.all_datasets(), extra=extra)
+    inp.finish(fig, title, extra=extra)
 
 
 # --------------------------------------------------------------------------------------------------------------------
@@ -526,4 +525,4 @@ def fig05(inp: Inputs) -> None:
         note(ax, NO_DATA + " (no renyi time series in the run files)")
     else:
         ax.legend(fontsize=8, loc="best", framealpha=0.8)
-    finish(fig, inp.output, title, inp.survey, inp.all_datasets(), extra="from each run file's renyi variable")
+    inp.finish(fig, title, extra="from each run file's renyi variable")
