@@ -342,6 +342,32 @@ def test_gather_refuses_a_file_count_that_is_not_the_point_count(run_files: list
         analysis.gather([str(run_files[0])], experiment, {"label": "x"})
 
 
+def test_a_run_file_of_another_version_is_refused_before_its_measures_are_read(
+    run_files: list[Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """0.2.0 counts an impact per approach where 0.1.0 counted every contact onset: a survey gathering a run file of
+    another version (kept from before an upgrade) stops with the file and both versions named, in the gather, the
+    onsets of a running survey and `ringsim summary` alike, instead of a KeyError or mixed measures."""
+    import ringsim
+    from ringsim import cli
+    from ringsim.diagnostics import onsets
+
+    old = tmp_path / "old.nc"
+    with xr.open_dataset(run_files[0]) as ds:
+        ds.load().drop_vars("contact_rate").assign_attrs(ringsim_version="0.1.0").to_netcdf(old)
+    expected = f"run file {old} was written by ringsim 0.1.0, this is {ringsim.__version__}"
+    experiment = {"name": "standard", "dim": None, "timeseries": [], "values": [{"label": "all", "set": {}, "q_H": 5}]}
+    experiment["points"] = [["all", 140000, 1]]
+    with pytest.raises(ValueError, match=expected):
+        analysis.gather([str(old)], experiment, {"label": "x"})
+    with pytest.raises(ValueError, match=expected):
+        onsets.from_runs([old], "standard", "all", "x", "partial")
+    assert cli.main(["summary", str(old), "-o", str(tmp_path / "s.csv")]) == 2
+    err = capsys.readouterr().err
+    assert expected in err and "remove the file and run again" in err and "Traceback" not in err
+    assert not (tmp_path / "s.csv").exists()
+
+
 def test_analyse_on_the_gathered_dataset(gathered: xr.Dataset) -> None:
     out = analysis.analyse(gathered, {"samples": 20, "confidence": 0.68, "seed": 1})
     assert out["n_seeds"].dims == ("value", "a_km")

@@ -305,11 +305,12 @@ def summary_command(args: argparse.Namespace) -> int:
 
     from ringsim import parameters
     from ringsim.diagnostics.analysis import PAIR_SCALARS, RUN_SCALARS, SIZE_SCALARS, run_summary
-    from ringsim.run.files import open_run
+    from ringsim.run.files import check_version, open_run
 
     runs = []
     for path in args.run_files:
         ds = open_run(path)
+        check_version(ds, path)
         scene = {name: ds.attrs.get("scene_" + name.replace(".", "_"), "") for name in parameters.names()}
         summary = run_summary(ds, args.q_h)
         if args.by_size and "n_by_size" not in summary:

@@ -18,7 +18,7 @@ import numpy.typing as npt
 
 from ringsim.diagnostics import measures as diagnostics
 from ringsim.diagnostics.measures import Box
-from ringsim.run.files import open_run
+from ringsim.run.files import check_version, open_run
 
 FloatArray = npt.NDArray[np.float64]
 _TOL = 1e-6  # orbits: sample times are multiples of the cadence up to rounding
@@ -259,6 +259,7 @@ def gather(files: Sequence[str], experiment: Mapping[str, Any], survey: Mapping[
     for path, (label, a_km, seed) in zip(files, points, strict=True):
         index = (labels.index(label), a_all.index(int(a_km)), seeds.index(int(seed)))
         run = open_run(path)
+        check_version(run, path)
         summary = run_summary(run, q_of[label])
         summaries[index] = summary
         for name in RUN_SCALARS:

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from ringsim.diagnostics.analysis import accretion_distances, bootstrap_distances, wilson_interval
-from ringsim.run.files import open_run
+from ringsim.run.files import check_version, open_run
 
 COLUMNS = (
     "experiment",
@@ -100,6 +100,7 @@ def from_runs(paths: Sequence[str | Path], experiment: str, value: str, survey: 
     runs, provenance = [], {"survey": survey, "status": status}
     for path in sorted(str(p) for p in paths):
         with open_run(path) as ds:
+            check_version(ds, path)
             times = ds["time"].values
             runs.append(
                 {

@@ -126,6 +126,20 @@ def open_run(path: str | os.PathLike[str]) -> Any:
     )
 
 
+def check_version(ds: Any, path: str | os.PathLike[str]) -> None:
+    """Refuses a run file another ringsim version wrote, before its measures are read: versions differ in what a
+    run file holds and means (0.2.0 counts an impact per approach of a pair, where 0.1.0 counted every contact onset,
+    and added contact_rate), so one survey's gathered measures all come from one version."""
+    from ringsim import _core
+
+    written_by = str(ds.attrs.get("ringsim_version", "unknown"))
+    if written_by != _core.__version__:
+        raise ValueError(
+            f"run file {path} was written by ringsim {written_by}, this is {_core.__version__}: a run's measures are "
+            "read by the version that wrote it; remove the file and run again (snakemake recomputes a missing run)"
+        )
+
+
 def set_aside_damaged(folder: str | os.PathLike[str], damaged: str | os.PathLike[str]) -> list[tuple[Path, str, Path]]:
     """Moves every run file under `folder` that is not whole (:func:`damaged_netcdf`) to the same path under
     `damaged`, so that the workflow sees it missing and runs it again; returns (file, why, where it went)."""
