@@ -13,9 +13,11 @@ either changes.
 Monotonicity is not assumed. A chaotic layer can give a distance with an accreting seed inside one where none
 does, or a failing seed beyond the first all-accreting distance; every bracket where either outcome changes is
 refined, not only the first, so each change seen on the grid is located at the resolution. A change that starts
-and ends between two neighbouring coarse distances with the same outcomes is not seen, as on any grid that
-spacing; on outcomes that change once each (monotone in the distance), begins and continuous equal those of the
-fixed grid at the resolution over the coarse range, from the seeds both ran. Each round halves every refined
+and ends between two neighbouring distances run with the same outcomes (coarse, or refined) is not seen, as on any
+grid of that spacing: on real runs at the quick survey's fidelity a distance with 9 of 10 seeds between two where all
+10 accrete put the fixed grid's continuous accretion 2000 km beyond the refinement's (docs/table2.md). On outcomes
+that change once each (monotone in the distance), begins and continuous equal those of the fixed grid at the
+resolution over the coarse range, from the seeds both ran. Each round halves every refined
 bracket, so the rounds are at most ceil(log2(widest coarse gap / resolution)), known before any run: the workflow
 has one checkpoint rule per round (workflow/rules/refine.smk).
 """
