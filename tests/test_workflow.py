@@ -519,6 +519,22 @@ def test_accretion_outcome_names_the_knobs_a_configuration_leaves_out(smoke_resu
     assert report._most_accurate(max, ["100", "200"]) == "200" and report._most_accurate(max, ["soft", "200"]) is None
 
 
+def test_the_paper_comparison_of_a_survey_that_finds_no_distance(tmp_path: Path) -> None:
+    """A Table 1/2 whose rows find no accretion distance (a tiny survey) says so instead of failing the report."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("report_script", ROOT / "workflow" / "scripts" / "report.py")
+    assert spec is not None and spec.loader is not None
+    report = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(report)
+    table = tmp_path / "table2.csv"
+    table.write_text("begins_km_paper,begins_km_diff,continuous_km_diff\n137000,,\n", encoding="utf-8")
+    data = report.comparison("table2", table)
+    assert data["compared"] == 1 and data["kinds"] == [("accretion begins", None), ("continuous accretion", None)]
+    note = report.templates([], "items.html").get_template("items.html").module.comparison(data)
+    assert "accretion begins: not found within this survey's grid in any of them" in str(note)
+
+
 def test_smoke_report_renders_in_a_browser(smoke_results: Path, tmp_path: Path) -> None:
     from matplotlib.image import imread
 

@@ -176,8 +176,12 @@ def comparison(table: str, csv_path: Path) -> dict[str, Any]:
         out["compared"], out["kinds"] = len(compared), []
         for kind, what in (("begins", "accretion begins"), ("continuous", "continuous accretion")):
             diffs = [d for d in (num(r.get(f"{kind}_km_diff")) for r in compared) if math.isfinite(d)]
-            stats = {"n": len(diffs), "min": min(diffs), "max": max(diffs), "mean": sum(diffs) / len(diffs)}
-            out["kinds"].append((what, stats if diffs else None))
+            stats = (
+                {"n": len(diffs), "min": min(diffs), "max": max(diffs), "mean": sum(diffs) / len(diffs)}
+                if diffs
+                else None
+            )
+            out["kinds"].append((what, stats))
     elif table == "table3":
         out["diffs"] = [d for d in (num(r.get("L_over_lambda_cr_diff")) for r in rows) if math.isfinite(d)]
         out["at"] = [f"{int(a):,}" for a in sorted({r["a_km"] for r in rows})]
