@@ -12,10 +12,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from _script import REPO
+
 MINUS = "\u2212"
 PAPER_SHORT = "Karjalainen &amp; Salo (2004)"
 NOT_MEASURED = '<span class="na">–</span>'
-REPORTS = Path(__file__).resolve().parents[2] / "reports"
 
 
 def finite(x: Any) -> bool:
@@ -142,7 +143,7 @@ def templates(folders: Sequence[str | Path], probe: str) -> Any:
     data hold HTML (sub- and superscripts) and `esc` marks what is text; an undefined name is an error."""
     import jinja2
 
-    folder = first_existing([*folders, REPORTS / "templates"], probe, "templates")
+    folder = first_existing([*folders, REPO / "reports" / "templates"], probe, "templates")
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(folder),
         autoescape=False,
